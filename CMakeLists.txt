@@ -24,7 +24,7 @@ include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
 
 # Each stage is a static library whose sources are the .cpp files of its folder;
-# dependencies run one way: cli -> shade -> bake -> mesh -> core.
+# dependencies run one way: cli -> jobs -> shade -> bake -> mesh -> core.
 function(relief_stage name dir)
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   add_library(${name} STATIC ${_src})
@@ -57,9 +57,15 @@ target_link_libraries(relief_shade PUBLIC relief_bake
 # Not -ffast-math (no reassociation, no finite-math assumptions, no flush-to-zero).
 target_compile_options(relief_shade PRIVATE -fno-math-errno -fno-trapping-math)
 
+# jobs: the job layer between cli and the stages (bake, shade and batch jobs, their option
+# tables, caches shared by the jobs of a batch).
+relief_stage(relief_jobs jobs)
+target_link_libraries(relief_jobs PUBLIC relief_shade
+  PRIVATE TBB::tbb OpenImageIO::OpenImageIO fmt::fmt nlohmann_json::nlohmann_json)
+
 file(GLOB _cli_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(relief ${_cli_src})
-target_link_libraries(relief PRIVATE relief_shade relief_bake relief_mesh relief_core
+target_link_libraries(relief PRIVATE relief_jobs relief_shade relief_bake relief_mesh relief_core
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json TBB::tbb)
 relief_warnings(relief)
 

@@ -120,6 +120,7 @@ Image build_map_image(BakeMap map, const BakeFields& f, const MapWriteOptions& o
     info.from_metadata = true;
     auto finish = [&](Image& img) {
         if (!o.options_text.empty()) img.attributes[kMetaOptions] = o.options_text;
+        if (!o.job_key.empty()) img.attributes[kMetaJobKey] = o.job_key;
         img.attributes[kMetaGenerator] = std::string("relief ") + version();
     };
 

@@ -61,6 +61,7 @@ struct MapWriteOptions {
     bool dither = false;        ///< dither 8-bit output (core/image_io.h)
     std::optional<PixelType> pixel_type;  ///< default: by extension (PNG/TIFF 16-bit, EXR half)
     std::string options_text;   ///< stored as relief:options (the bake's settings)
+    std::string job_key;        ///< stored as relief:job-key when not empty (jobs/job_key.h)
     int nthreads = 0;
 };
 

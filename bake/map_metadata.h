@@ -53,6 +53,8 @@ inline constexpr const char* kMetaGreen = "relief:green";
 inline constexpr const char* kMetaEncoding = "relief:encoding";
 inline constexpr const char* kMetaGenerator = "relief:generator";
 inline constexpr const char* kMetaOptions = "relief:options";
+/// The up-to-date key of the job that wrote the file (jobs/job_key.h).
+inline constexpr const char* kMetaJobKey = "relief:job-key";
 
 /// Writes the map description into image.attributes (kind "normal").
 void set_normal_map_info(Image& image, const NormalMapInfo& info);

@@ -5,6 +5,7 @@
 // report, and returns an exit code; library errors (relief::Error) propagate to main.
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -18,11 +19,14 @@ enum ExitCode : int {
     kExitInput = 3,     ///< unreadable or malformed input file
     kExitOutput = 4,    ///< output could not be written
     kExitInternal = 5,  ///< unexpected failure of a library
+    kExitInterrupted = 130,  ///< stopped by SIGINT (128 + 2; SIGTERM gives 143)
 };
 
 struct GlobalOptions {
     bool quiet = false;
     int threads = 0;  ///< 0 = all cores
+    /// Set by main's signal handling when the process is asked to stop (jobs poll it).
+    const std::atomic<bool>* stop = nullptr;
 };
 
 using Action = std::function<int()>;

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <malloc.h>
 
 using namespace relief;
 using namespace relief::cli;
@@ -28,6 +29,11 @@ int exit_code_for(const Error& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    // Bakes and previews allocate and free several map-sized buffers (50 MB each at 2048^2);
+    // glibc would give each its own mmap and the kernel would fault every page in again.
+    // Keep freed memory in the heap for reuse instead (allocator tuning is main's alone).
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     CLI::App app{"relief: bake relief textures (normal maps and their relatives) from meshes and "
                  "height maps, and composite relief images from them on the CPU.",
                  "relief"};

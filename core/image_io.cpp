@@ -8,6 +8,10 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -87,10 +91,10 @@ std::vector<T> quantize(const Image& img, bool dither) {
 // in the ImageDescription as "relief-metadata key=value;key=value".
 constexpr const char* kDescriptionPrefix = "relief-metadata ";
 
-std::string encode_description(const Image& image) {
+std::string encode_description(const std::map<std::string, std::string>& attributes) {
     std::string d = kDescriptionPrefix;
     bool first = true;
-    for (const auto& [k, v] : image.attributes) {
+    for (const auto& [k, v] : attributes) {
         if (!first) d += ';';
         d += k + "=" + v;
         first = false;
@@ -109,6 +113,23 @@ void decode_description(const std::string& d, Image& image) {
         if (eq != std::string::npos) image.attributes.emplace(item.substr(0, eq), item.substr(eq + 1));
         pos = end + 1;
     }
+}
+
+// "YYYY:MM:DD HH:MM:SS" (TIFF/Exif form, UTC) of $SOURCE_DATE_EPOCH, or "" when it is unset
+// or not a whole number of seconds.
+std::string source_date_time() {
+    const char* env = std::getenv("SOURCE_DATE_EPOCH");
+    if (!env || !*env) return "";
+    long long secs = 0;
+    const char* end = env + std::strlen(env);
+    const auto r = std::from_chars(env, end, secs);
+    if (r.ec != std::errc() || r.ptr != end || secs < 0) return "";
+    const std::time_t t = static_cast<std::time_t>(secs);
+    std::tm tm{};
+    if (!gmtime_r(&t, &tm)) return "";
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &tm);
+    return buf;
 }
 
 }  // namespace
@@ -174,10 +195,17 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
     const PixelType type = storable_type(lower_extension(path), options.pixel_type);
     OIIO::ImageSpec spec(image.width, image.height, image.channels, to_typedesc(type));
     if (image.channels == 2) spec.channelnames = {"R", "G"};
-    for (const auto& [k, v] : image.attributes)
+    std::map<std::string, std::string> attributes = image.attributes;
+    for (const auto& [k, v] : options.attributes) attributes.insert_or_assign(k, v);
+    for (const auto& [k, v] : attributes)
         if (k.rfind("file:", 0) != 0) spec.attribute(k, v);
-    if (!image.attributes.empty()) spec.attribute("ImageDescription", encode_description(image));
+    if (!attributes.empty()) spec.attribute("ImageDescription", encode_description(attributes));
     spec.attribute("Software", std::string("relief"));
+    // Reproducible files: the same inputs and options give the same bytes. OpenImageIO's
+    // EXR and TIFF writers stamp the current time as DateTime unless the spec carries one;
+    // relief writes SOURCE_DATE_EPOCH's time when it is set (reproducible-builds.org), else
+    // an empty DateTime, which the writers keep as it is.
+    spec.attribute("DateTime", source_date_time());
     spec.attribute("oiio:UnassociatedAlpha", 1);  // channel 3 is data, never premultiplied
     if (!options.color_space.empty()) spec.attribute("oiio:ColorSpace", options.color_space);
     if (options.png_compression >= 0) spec.attribute("png:compressionLevel", std::min(options.png_compression, 9));

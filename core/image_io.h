@@ -4,6 +4,7 @@
 // when complete, so an existing output is never left half-overwritten.
 #include "core/image.h"
 
+#include <map>
 #include <string>
 
 namespace relief {
@@ -29,6 +30,8 @@ struct ImageWriteOptions {
     /// or a sum); -1 = libpng's adaptive choice over all five. Smooth data maps compress as
     /// well with "up" alone, at less CPU.
     int png_filter = -1;
+    /// Metadata stored besides the image's own attributes (same key: these win).
+    std::map<std::string, std::string> attributes;
 };
 
 /// The sample type a file extension stores best: 16-bit for PNG/TIFF, half for EXR,

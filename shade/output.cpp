@@ -1,5 +1,6 @@
 #include "shade/output.h"
 
+#include "bake/map_metadata.h"
 #include "core/error.h"
 #include "core/image_io.h"
 
@@ -17,6 +18,7 @@ bool is_linear_output(const std::string& path) {
 void write_preview(const std::string& path, const Image& linear, const PreviewWriteOptions& o) {
     if (linear.channels < 3) throw Error("write_preview: needs an RGB image", ErrorKind::Internal);
     ImageWriteOptions w;
+    if (!o.job_key.empty()) w.attributes[kMetaJobKey] = o.job_key;
     if (is_linear_output(path)) {
         w.pixel_type = PixelType::Half;
         w.color_space = "Linear";
@@ -51,6 +53,7 @@ void write_preview(const std::string& path, Image&& img, const PreviewWriteOptio
         img.channels = channels;
     }
     ImageWriteOptions w;
+    if (!o.job_key.empty()) w.attributes[kMetaJobKey] = o.job_key;
     w.pixel_type = o.bits == 16 ? PixelType::UInt16 : PixelType::UInt8;
     w.color_space = "sRGB";
     w.png_compression = 1;

@@ -12,6 +12,7 @@ struct PreviewWriteOptions {
     ColourOptions colour;
     bool alpha = false;  ///< display-referred outputs: keep the coverage channel
     int bits = 8;        ///< display-referred outputs: 8 or 16 bits per channel
+    std::string job_key; ///< stored as relief:job-key when not empty (jobs/job_key.h)
 };
 
 /// True for .exr (case-insensitive): the file gets scene-linear half RGBA.

@@ -1,6 +1,6 @@
 #include <fmt/format.h>
 
-#include "cli/demo_render.h"
+#include "jobs/demo.h"
 
 #include "core/error.h"
 #include "core/text.h"
@@ -17,7 +17,7 @@
 #include <filesystem>
 #include <optional>
 
-namespace relief::cli {
+namespace relief::jobs {
 
 namespace {
 
@@ -38,11 +38,12 @@ std::string fallbacks(const ShadeCounters& c) {
 
 }  // namespace
 
-int render_demo_previews(const GlobalOptions& g, const DemoRenderOptions& o) {
+std::vector<std::string> render_demo_previews(const DemoJob& o, const JobContext& ctx, const JobLog& log) {
+    std::vector<std::string> written;
     using Clock = std::chrono::steady_clock;
-    log_info(g, fmt::format("relief demo: previews at {}^2, {}x{} samples: reference methods (left) and the "
+    log.info(fmt::format("relief demo: previews at {}^2, {}x{} samples: reference methods (left) and the "
                             "defaults (right, {}); NMSE = sum (A - B)^2 / sum B^2 over the scene-linear RGB",
-                            o.size_px, o.supersampling, o.supersampling, to_string(MethodSet{})));
+                            o.preview_size, o.supersampling, o.supersampling, to_string(MethodSet{})));
     for (const std::string& name : demo_asset_names()) {
         const fs::path dir(o.out_dir);
         const std::string low = (dir / (name + "-low.obj")).string();
@@ -59,7 +60,7 @@ int render_demo_previews(const GlobalOptions& g, const DemoRenderOptions& o) {
             info = m.info;
             source = normal;
         } else {
-            const DemoShadeAsset a = make_demo_shade_asset(name, 512, TangentFrame::MikkTSpace, g.threads);
+            const DemoShadeAsset a = make_demo_shade_asset(name, 512, TangentFrame::MikkTSpace, ctx.threads);
             normals = Texture(a.normals, 3);
             info = a.info;
             source = "baked in memory (512^2)";
@@ -68,13 +69,13 @@ int render_demo_previews(const GlobalOptions& g, const DemoRenderOptions& o) {
         if (make_demo_asset(name, false).height_field)
             heights = fs::exists(height) ? load_height_map(height, TextureWrap::Clamp, rep)
                                          : Texture(height_field_image(ReliefHeightField{}, 1024), 1, TextureWrap::Clamp);
-        for (const auto& w : rep.warnings) log_warning(w);
+        for (const auto& w : rep.warnings) log.warning(w);
         const ShadeScene scene = make_shade_scene(mesh, &normals, info, nullptr, heights ? &*heights : nullptr);
 
         ShadeSettings st;
-        st.width_px = st.height_px = o.size_px;
+        st.width_px = st.height_px = o.preview_size;
         st.supersampling = o.supersampling;
-        st.nthreads = g.threads;
+        st.nthreads = ctx.threads;
         st.parallax.depth_scale_uv = demo_plane_depth_scale_uv();
         if (heights) st.camera.elevation_deg = 50;  // the flat plane shows more of itself from higher up
         ShadeSettings ref = st;
@@ -85,39 +86,41 @@ int render_demo_previews(const GlobalOptions& g, const DemoRenderOptions& o) {
         const ShadeResult f = render(scene, st);
         auto t2 = Clock::now();
         const int rows = heights ? 2 : 1;
-        Image sheet(2 * o.size_px, rows * o.size_px, 4);
+        Image sheet(2 * o.preview_size, rows * o.preview_size, 4);
         place(sheet, r.image, 0, 0);
-        place(sheet, f.image, o.size_px, 0);
+        place(sheet, f.image, o.preview_size, 0);
         std::string extra;
         if (heights) {
             ShadeSettings pom = ref, par = st;
             pom.methods.relief = ReliefMethod::Pom;
             par.methods.relief = ReliefMethod::Parallax;
             const ShadeResult a = render(scene, pom), b = render(scene, par);
-            place(sheet, a.image, 0, o.size_px);
-            place(sheet, b.image, o.size_px, o.size_px);
+            place(sheet, a.image, 0, o.preview_size);
+            place(sheet, b.image, o.preview_size, o.preview_size);
             extra = fmt::format("; second row pom | parallax (defaults otherwise): NMSE {:.3g}, {} of {} samples "
                                 "grazing (pom used)",
                                 nmse_rgb(b.image, a.image), b.counters.relief.fallback_samples, b.counters.relief.samples);
         }
         // Which panel is which, in the image itself (no font: the log line below still says it).
         const std::array<float, 4> ink{0.8f, 0.8f, 0.8f, 1.0f};
-        const int base = o.size_px - 10;
+        const int base = o.preview_size - 10;
         draw_text(sheet, 10, base, "reference methods", 15, ink);
-        draw_text(sheet, o.size_px + 10, base, "defaults", 15, ink);
+        draw_text(sheet, o.preview_size + 10, base, "defaults", 15, ink);
         if (heights) {
-            draw_text(sheet, 10, o.size_px + base, "pom (reference)", 15, ink);
-            draw_text(sheet, o.size_px + 10, o.size_px + base, "parallax (the seed's)", 15, ink);
+            draw_text(sheet, 10, o.preview_size + base, "pom (reference)", 15, ink);
+            draw_text(sheet, o.preview_size + 10, o.preview_size + base, "parallax (the seed's)", 15, ink);
         }
         const std::string out = (dir / (name + "-preview.png")).string();
+        check_stop(ctx);
         write_preview(out, sheet);
+        written.push_back(out);
         auto secs = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
-        log_info(g, fmt::format("  {}: {} from {}: NMSE {:.3g} (defaults vs reference), render {:.3f} s vs {:.3f} s; "
+        log.info(fmt::format("  {}: {} from {}: NMSE {:.3g} (defaults vs reference), render {:.3f} s vs {:.3f} s; "
                                 "{}{}",
                                 name, out, source, nmse_rgb(f.image, r.image), secs(t1, t2), secs(t0, t1),
                                 fallbacks(f.counters), extra));
     }
-    return kExitOk;
+    return written;
 }
 
-}  // namespace relief::cli
+}  // namespace relief::jobs

@@ -3,7 +3,7 @@
 
 #include "bake/bake_maps.h"
 #include "bake/ray_bake.h"
-#include "cli/bake_command.h"
+#include "jobs/demo.h"
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/text.h"
@@ -13,14 +13,13 @@
 #include <array>
 #include <chrono>
 
-namespace relief::cli {
+namespace relief::jobs {
 
-DemoBake bake_demo_maps(const GlobalOptions& g, const Mesh& low, const Mesh& high, int size,
-                        const std::string& path_prefix) {
+DemoBake bake_demo_maps(const Mesh& low, const Mesh& high, int size, const std::string& path_prefix, int threads) {
     const auto t0 = std::chrono::steady_clock::now();
     BakeSettings s;
     s.width = s.height = size;
-    s.nthreads = g.threads;
+    s.nthreads = threads;
     s.want_coverage = s.want_distance = false;
     BakeResult r = bake_from_high(low, nullptr, high, s);
     const BakeStats st = r.stats;
@@ -36,7 +35,7 @@ DemoBake bake_demo_maps(const GlobalOptions& g, const Mesh& low, const Mesh& hig
     pad_fields(f, PaddingOptions{});
 
     MapWriteOptions w;
-    w.nthreads = g.threads;
+    w.nthreads = threads;
     w.options_text = fmt::format("source=demo samples=1 frame={} green={} high-patch={} front={:.9g} back={:.9g}",
                                  to_string(s.frame), to_string(s.green), to_string(s.refinement), r.distances.front,
                                  r.distances.back);
@@ -94,4 +93,4 @@ bool write_contact_sheet(const std::string& path, const std::vector<std::vector<
     return labelled;
 }
 
-}  // namespace relief::cli
+}  // namespace relief::jobs

@@ -1,0 +1,573 @@
+// The bake job: option table, validation and the run (docs/bake.md).
+#include <fmt/format.h>
+
+#include "jobs/bake_job.h"
+
+#include "bake/height_resample.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "jobs/cache.h"
+#include "jobs/report_format.h"
+#include "mesh/assets.h"
+#include "mesh/load.h"
+#include "mesh/subdivide.h"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace relief::jobs {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::string_view depth_name(PixelType t) {
+    switch (t) {
+        case PixelType::UInt8: return "8";
+        case PixelType::UInt16: return "16";
+        case PixelType::Half: return "half";
+        case PixelType::Float: return "float";
+    }
+    return "?";
+}
+
+OptionTable<BakeJob> make_bake_options() {
+    using J = BakeJob;
+    OptionTable<J> t;
+    auto add = [&t](Option<J> o) -> Option<J>& {
+        t.push_back(std::move(o));
+        return t.back();
+    };
+    add(string_option<J>("low", &J::low,
+                         "Low-poly mesh with UVs (.obj, .ply, ...); with --height, for object-space, normal-only and "
+                         "mask maps",
+                         PathRole::Input))
+        .positional = true;
+    add(string_option<J>("high", &J::high, "High-poly mesh to bake from", PathRole::Input));
+    add(string_option<J>("height", &J::height, "Height map to convert instead (any format OpenImageIO reads)",
+                         PathRole::Input));
+    add(string_option<J>("output", &J::output, "Output normal map; its extension picks the format", PathRole::Output))
+        .alias = "-o";
+    {
+        Option<J> o;
+        o.name = "size";
+        o.type = OptionType::String;
+        o.help = fmt::format("Map size W or WxH in texels, 1..{} (default 1024; a height map: its own size)",
+                             kMaxBakeSide);
+        o.set = [](J& j, const std::string& v) { j.size = parse_size_value("size", v, kMaxBakeSide); };
+        o.get = [](const J& j) {
+            return j.size ? fmt::format("{}x{}", j.size->first, j.size->second) : std::string();
+        };
+        add(std::move(o));
+    }
+    {
+        Option<J> o;
+        o.name = "maps";
+        o.type = OptionType::List;
+        o.help = "Maps to write: " + bake_map_names() + " (default: normal)";
+        for (BakeMap m : all_bake_maps()) o.allowed.emplace_back(to_string(m));
+        o.set = [](J& j, const std::string& v) {
+            try {
+                j.maps = parse_bake_map_list(v);
+            } catch (const Error& e) {
+                throw Error(option_error_prefix("maps", v) + e.what(), ErrorKind::Usage);
+            }
+        };
+        o.get = [](const J& j) {
+            std::vector<std::string> names;
+            for (BakeMap m : j.maps) names.emplace_back(to_string(m));
+            return join_words(names, ",");
+        };
+        add(std::move(o));
+    }
+    add(number_option<J>("subdivide", &J::subdivide_deg, 0.0, 179.0,
+                         "Refine the low poly first until its normal field is within DEG degrees of the flat mesh "
+                         "(0 = off)"));
+    add(integer_option<J>("samples", &J::samples, 1, kMaxBakeSamples, "N: N x N stratified samples per texel"));
+    add(choice_option<J>("frame", &J::frame, std::vector{TangentFrame::MikkTSpace, TangentFrame::NormalOnly},
+                         parse_tangent_frame, [](TangentFrame v) { return to_string(v); },
+                         "Tangent frame of tangent-space maps"));
+    add(choice_option<J>("space", &J::space, std::vector{NormalSpace::Tangent, NormalSpace::Object}, parse_normal_space,
+                         [](NormalSpace v) { return to_string(v); }, "What -o holds"));
+    add(choice_option<J>("convention", &J::convention, std::vector{GreenConvention::OpenGL, GreenConvention::DirectX},
+                         parse_green_convention, [](GreenConvention v) { return to_string(v); },
+                         "Green channel: gl (+Y = +bitangent) or dx"));
+    add(choice_option<J>("low-normals", &J::low_normals, all_normal_interpolations(), parse_normal_interpolation,
+                         [](NormalInterpolation v) { return to_string(v); }, "Low-poly normal interpolation"));
+    add(choice_option<J>("high-patch", &J::high_patch, all_hit_refinements(), parse_hit_refinement,
+                         [](HitRefinement v) { return to_string(v); }, "High-poly hit evaluation"));
+    add(string_option<J>("cage", &J::cage, "Cage mesh (the low poly's topology); rays start on it", PathRole::Input));
+    add(optional_number_option<J>("extrusion", &J::extrusion, 0.0, std::numeric_limits<double>::max(),
+                                  "Auto-cage offset (front distance), world units (default: auto)"));
+    add(optional_number_option<J>("max-distance", &J::max_distance, 0.0, std::numeric_limits<double>::max(),
+                                  "Ray reach behind the low-poly surface (and in front of it unless --extrusion), "
+                                  "world units (default: auto)"));
+    {
+        Option<J> o;
+        o.name = "padding";
+        o.type = OptionType::String;
+        o.help = "Padding in texels around islands, or 'inf'";
+        o.set = [](J& j, const std::string& v) {
+            j.padding = (v == "inf" || v == "infinite")
+                            ? kInfinitePadding
+                            : static_cast<int>(parse_integer_value("padding", v, 0, 1 << 20));
+        };
+        o.get = [](const J& j) { return j.padding == kInfinitePadding ? std::string("inf") : std::to_string(j.padding); };
+        add(std::move(o));
+    }
+    add(choice_option<J>("padding-method", &J::padding_method, all_padding_methods(), parse_padding_method,
+                         [](PaddingMethod v) { return to_string(v); }, "Padding algorithm"));
+    add(flag_option<J>("alpha", &J::alpha, "Add a coverage channel (alpha) to rgb normal maps"));
+    {
+        Option<J> o;
+        o.name = "depth";
+        o.type = OptionType::Choice;
+        o.allowed = {"8", "16", "half", "float"};
+        o.help = "Sample type (default: PNG/TIFF 16, EXR half)";
+        o.set = [](J& j, const std::string& v) {
+            if (v == "8") j.depth = PixelType::UInt8;
+            else if (v == "16") j.depth = PixelType::UInt16;
+            else if (v == "half") j.depth = PixelType::Half;
+            else if (v == "float") j.depth = PixelType::Float;
+            else throw Error(option_error_prefix("depth", v) + "expected 8, 16, half or float", ErrorKind::Usage);
+        };
+        o.get = [](const J& j) { return j.depth ? std::string(depth_name(*j.depth)) : std::string(); };
+        add(std::move(o));
+    }
+    add(flag_option<J>("dither", &J::dither, "Dither 8-bit output"));
+    {
+        Option<J> o;
+        o.name = "bvh";
+        o.type = OptionType::Choice;
+        o.allowed = {"auto", "low", "medium", "high"};
+        o.help = "BVH build quality (auto: low below 16 rays per high-poly triangle, else medium)";
+        o.set = [](J& j, const std::string& v) {
+            if (v == "auto") {
+                j.bvh.reset();
+                return;
+            }
+            const auto q = parse_bvh_quality(v);
+            if (!q) throw Error(option_error_prefix("bvh", v) + "unknown value (valid: auto, low, medium, high)",
+                                ErrorKind::Usage);
+            j.bvh = *q;
+        };
+        o.get = [](const J& j) { return j.bvh ? std::string(to_string(*j.bvh)) : std::string("auto"); };
+        add(std::move(o));
+    }
+    add(choice_option<J>("rays", &J::rays, all_ray_modes(), parse_ray_mode, [](RayMode v) { return to_string(v); },
+                         "Embree ray API"));
+    add(optional_number_option<J>("scale", &J::scale, -1e9, 1e9,
+                                  "Height map: height in texels of a stored value of 1 (default: from the map's "
+                                  "relief:height_scale and relief:extent metadata, else 1)"));
+    add(choice_option<J>("filter", &J::filter,
+                         std::vector{HeightFilter::CentralDifference, HeightFilter::Sobel, HeightFilter::Scharr,
+                                     HeightFilter::MultiScale},
+                         parse_height_filter, [](HeightFilter v) { return to_string(v); },
+                         "Height map derivative filter"));
+    add(choice_option<J>("wrap", &J::wrap, std::vector{WrapMode::Periodic, WrapMode::Clamp, WrapMode::Mirror},
+                         parse_wrap_mode, [](WrapMode v) { return to_string(v); }, "Height map edges"));
+    add(integer_option<J>("channel", &J::channel, 0, 63, "Height map channel holding the height"));
+    return t;
+}
+
+// A metadata number, or NaN when absent or not a finite number.
+double metadata_number(const Image& img, const char* key) {
+    const std::string text = img.attribute(key);
+    double v = std::numeric_limits<double>::quiet_NaN();
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || !std::isfinite(v))
+        return std::numeric_limits<double>::quiet_NaN();
+    return v;
+}
+
+// --scale when not given. A height map that says what a stored 1.0 is in world units
+// (relief:height_scale) and how wide it is in world units (relief:extent), as relief demo's
+// do, has scale = height_scale * width / extent texels (docs/maps.md section 1); any other
+// map gets 1, as before, and the log says so.
+double scale_from_metadata(const JobLog& log, const Image& height, const std::string& path) {
+    const double hs = metadata_number(height, kMetaHeightScale);
+    const double extent = metadata_number(height, kMetaExtent);
+    if (std::isfinite(hs) && std::isfinite(extent) && extent > 0) {
+        const double scale = hs * height.width / extent;
+        log.info(fmt::format("relief bake: --scale {:.6g} texels from {}'s metadata (height_scale {:.6g}, "
+                             "extent {:.6g}, {} texels wide)", scale, path, hs, extent, height.width));
+        return scale;
+    }
+    log.info(fmt::format("relief bake: {} has no relief:height_scale/relief:extent metadata; --scale 1 "
+                         "(a stored 1.0 is one texel high)", path));
+    return 1.0;
+}
+
+BakeFields fields_from(BakeResult& r, const BakeSettings& s) {
+    BakeFields f;
+    f.width = s.width;
+    f.height = s.height;
+    f.tangent = std::move(r.tangent);
+    f.object = std::move(r.object);
+    f.coverage = std::move(r.coverage);
+    f.distance = std::move(r.distance);
+    f.known.resize(r.texel_state.size());
+    f.state.resize(r.texel_state.size());
+    for (std::size_t i = 0; i < r.texel_state.size(); ++i) {
+        f.state[i] = static_cast<uint8_t>(r.texel_state[i]);
+        f.known[i] = r.texel_state[i] == TexelState::Baked;
+    }
+    f.tangent_info.frame = s.frame;
+    f.tangent_info.green = s.green;
+    return f;
+}
+
+bool wants(const BakeJob& j, BakeMap m) { return std::find(j.maps.begin(), j.maps.end(), m) != j.maps.end(); }
+
+std::shared_ptr<const CachedMesh> load(const JobContext& ctx, const std::string& path, const MeshLoadOptions& o) {
+    if (ctx.cache) return ctx.cache->mesh(path, o);
+    auto m = std::make_shared<CachedMesh>();
+    m->mesh = load_mesh(path, o, &m->report);
+    return m;
+}
+
+// Progress of the ray or frame pass, forwarded; the stop flag is honoured per tile.
+std::function<void(double)> progress_forwarder(const JobContext& ctx, const JobLog& log) {
+    return [&ctx, &log](double f) {
+        check_stop(ctx);
+        log.progress(f);
+    };
+}
+
+struct Phases {
+    double load = 0, bvh = 0, rays = 0, pad = 0, write = 0;
+};
+
+// Height map -> normal map (optionally through the low poly's frames).
+void run_height(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSettings& s, MapWriteOptions& w,
+                BakeFields& fields, std::string& summary, Phases& t) {
+    if (!o.cage.empty()) throw Error("--cage needs --high", ErrorKind::Usage);
+    // The height map's normals are in the texture's (u, v) frame: exactly what MikkTSpace
+    // maps hold. Object-space and normal-only maps need the low poly's frames there.
+    const bool need_object = wants(o, BakeMap::Object) || (wants(o, BakeMap::Normal) && o.space == NormalSpace::Object);
+    const bool tangent_maps = (wants(o, BakeMap::Normal) && o.space == NormalSpace::Tangent) ||
+                              wants(o, BakeMap::Polar) || wants(o, BakeMap::Octahedral) || wants(o, BakeMap::Cosine);
+    const bool normal_only = s.frame == TangentFrame::NormalOnly;
+    if (o.low.empty()) {
+        if (normal_only)
+            throw Error("--frame normal-only with --height needs the low poly (LOW) or --high: a height map alone "
+                        "gives normals in the texture's (u, v) frame", ErrorKind::Usage);
+        if (need_object)
+            throw Error(fmt::format("map '{}' needs the low poly (LOW) or --high: a height map alone gives normals "
+                                    "in the texture's (u, v) frame, not object space",
+                                    wants(o, BakeMap::Object) ? "object" : "normal --space object"),
+                        ErrorKind::Usage);
+    }
+    const bool use_low =
+        !o.low.empty() && (need_object || (normal_only && tangent_maps) || wants(o, BakeMap::Mask) || o.alpha);
+    HeightToNormalOptions h;
+    h.filter = o.filter;
+    h.wrap = o.wrap;
+    h.channel = o.channel;
+    h.nthreads = ctx.threads;
+    h.source = o.height;
+    if (!o.low.empty() && !use_low)
+        log.info("relief bake: the low poly is not used: MikkTSpace tangent-space maps of a height map are "
+                 "in the texture's (u, v) frame as they are");
+    auto t0 = Clock::now();
+    std::shared_ptr<const CachedMesh> low;
+    if (use_low) {
+        MeshLoadOptions lo;
+        lo.require_uvs = true;
+        low = load(ctx, o.low, lo);
+    }
+    const Image height = read_image(o.height);
+    t.load = seconds_since(t0);
+    if (low)
+        for (const auto& wmsg : low->report.warnings) log.warning(wmsg);
+    check_stop(ctx);
+    const double scale = o.scale ? *o.scale : scale_from_metadata(log, height, o.height);
+    h.scale_texels = scale;
+    // --size resamples (height_to_normals: heights enlarged and differentiated, slopes
+    // shrunk); --scale stays the height of a 1.0 in texels of the height map itself.
+    const int src_w = height.width, src_h = height.height;
+    if (!o.size) {
+        s.width = src_w;
+        s.height = src_h;
+    }
+    h.width = s.width;
+    h.height = s.height;
+    const bool resampled = s.width != src_w || s.height != src_h;
+    t0 = Clock::now();
+    fields.width = s.width;
+    fields.height = s.height;
+    Image uv_normals = height_to_normals(height, h);  // (u, v) frame, OpenGL green
+    t.rays = seconds_since(t0);
+    check_stop(ctx);
+    if (use_low) {
+        // Per texel, the low poly's frame there (its UV layout sampled as the ray bake
+        // samples it) carries the (u, v)-frame normal into object space, and from there
+        // into the normal-only frame; uncovered texels are padded.
+        BakeSettings ls = s;
+        ls.want_tangent = normal_only && tangent_maps;
+        ls.want_object = need_object;
+        ls.want_coverage = o.alpha;
+        ls.want_distance = false;
+        ls.progress = progress_forwarder(ctx, log);
+        t0 = Clock::now();
+        BakeResult r = bake_from_uv_normals(low->mesh, uv_normals, ls);
+        t.bvh = seconds_since(t0);  // the low poly's frames
+        const BakeStats st = r.stats;
+        if (!normal_only) r.tangent = std::move(uv_normals);
+        fields = fields_from(r, ls);
+        if (!normal_only) fields.tangent_info.frame = TangentFrame::MikkTSpace;
+        if (st.overlap_samples > 0)
+            log.warning(fmt::format("{} samples lie in overlapping UV triangles; the lowest-numbered triangle was "
+                                    "used there", group_digits(st.overlap_samples)));
+        t0 = Clock::now();
+        if (normal_only) {
+            pad_fields(fields, w.padding);  // tangent and object: both in the low poly's frames
+        } else if (!fields.object.empty()) {
+            // The MikkTSpace map is the height map's own, defined at every texel: only
+            // the object-space field depends on the low poly's coverage.
+            pad_images({{&fields.object, 3}}, fields.known, w.padding);
+        }
+        t.pad = seconds_since(t0);
+        summary = fmt::format("relief bake: {}x{} texels from height map {} on {}: {} covered, {} not covered by "
+                              "its UVs ({}), ",
+                              s.width, s.height, o.height, o.low, group_digits(st.texels_covered),
+                              group_digits(st.texels - st.texels_covered),
+                              w.padding.radius_px == 0 ? std::string("not padded") : std::string("padded"));
+    } else {
+        fields.tangent = std::move(uv_normals);
+        fields.tangent_info.frame = TangentFrame::MikkTSpace;
+    }
+    if (s.green == GreenConvention::DirectX && fields.tangent_info.frame == TangentFrame::MikkTSpace)
+        for (std::size_t i = 0; i < fields.tangent.pixels.size(); i += 3)
+            fields.tangent.pixels[i + 1] = -fields.tangent.pixels[i + 1];
+    fields.tangent_info.green = s.green;
+    check_maps_available(o.maps, fields, w);
+    w.options_text = fmt::format("source=height height={} source-size={}x{} size={}x{} resample={} scale={} "
+                                 "filter={} wrap={} channel={} green={}",
+                                 o.height, src_w, src_h, s.width, s.height,
+                                 resampled ? fmt::format("{}:heights-up,slopes-down", kResampleFilter)
+                                           : std::string("none"),
+                                 scale, to_string(o.filter), to_string(o.wrap), o.channel, to_string(o.convention));
+    if (use_low)
+        w.options_text += fmt::format(" low={} samples={} frame={} low-normals={}", o.low, s.samples,
+                                      to_string(fields.tangent_info.frame), to_string(s.low_normals));
+    if (resampled)
+        log.info(fmt::format("relief bake: height map {}x{} resampled to {}x{} (--scale {} in the height map's "
+                             "texels)", src_w, src_h, s.width, s.height, scale));
+}
+
+// High poly -> low poly by ray casting.
+void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSettings& s, MapWriteOptions& w,
+              BakeFields& fields, std::string& summary, Phases& t, JobResult& result) {
+    MeshLoadOptions lo;
+    lo.require_uvs = true;
+    auto t0 = Clock::now();
+    std::shared_ptr<const CachedMesh> low_loaded = load(ctx, o.low, lo);
+    const Mesh* low = &low_loaded->mesh;
+    Mesh refined;
+    if (o.subdivide_deg > 0) {
+        if (!o.cage.empty())
+            throw Error("--subdivide cannot be combined with --cage (the cage must keep the low poly's topology)",
+                        ErrorKind::Usage);
+        SubdivisionOptions so;
+        so.tolerance_deg = o.subdivide_deg;
+        so.threads = ctx.threads;
+        SubdivisionReport sr;
+        refined = subdivide_adaptive(*low, so, &sr);
+        low = &refined;
+        for (const auto& wmsg : sr.warnings) log.warning(o.low + ": " + wmsg);
+        log.info(fmt::format("subdivided {}: {} -> {} triangles, max deviation {:.2f} deg", o.low, sr.triangles_in,
+                             sr.triangles_out, sr.max_deviation_deg));
+    }
+    std::shared_ptr<const CachedMesh> cage;
+    if (!o.cage.empty()) {
+        MeshLoadOptions co;
+        co.compute_missing_normals = false;
+        cage = load(ctx, o.cage, co);
+    }
+    check_bake_inputs(*low, cage ? &cage->mesh : nullptr, s);  // before loading the (big) high poly
+    check_stop(ctx);
+    const MeshLoadOptions ho{};
+    std::shared_ptr<const CachedMesh> high_loaded = load(ctx, o.high, ho);
+    const Mesh& high = high_loaded->mesh;
+    t.load = seconds_since(t0);
+    for (const auto& wmsg : low_loaded->report.warnings) log.warning(wmsg);
+    for (const auto& wmsg : high_loaded->report.warnings) log.warning(wmsg);
+    check_stop(ctx);
+
+    if (!o.bvh) {
+        // Embree's Morton builder (low) builds ~5x faster than the binned SAH one (medium)
+        // but traces ~10 % slower; measured break-even (bench BM_BvhBuild, BM_Trace) near 16
+        // rays per triangle.
+        const double rays = double(s.width) * s.height * s.samples * s.samples;
+        s.bvh_quality = rays < 16.0 * double(high.triangle_count()) ? BvhQuality::Low : BvhQuality::Medium;
+    }
+    t0 = Clock::now();
+    SceneOptions so;
+    so.quality = s.bvh_quality;
+    so.nthreads = s.nthreads;
+    std::shared_ptr<const EmbreeScene> scene =
+        ctx.cache ? ctx.cache->scene(o.high, ho, high_loaded, so) : std::make_shared<const EmbreeScene>(high, so);
+    t.bvh = seconds_since(t0);
+    check_stop(ctx);
+
+    const RayDistances auto_d = default_ray_distances(*low, high);
+    const bool normal_tangent = wants(o, BakeMap::Normal) && o.space == NormalSpace::Tangent;
+    s.want_tangent = normal_tangent || wants(o, BakeMap::Polar) || wants(o, BakeMap::Octahedral) ||
+                     wants(o, BakeMap::Cosine);
+    s.want_object = wants(o, BakeMap::Object) || (wants(o, BakeMap::Normal) && o.space == NormalSpace::Object);
+    s.want_coverage = o.alpha;
+    s.want_distance = wants(o, BakeMap::Height);
+    s.progress = progress_forwarder(ctx, log);
+    t0 = Clock::now();
+    BakeResult r = bake_from_high(*low, cage ? &cage->mesh : nullptr, high, *scene, s);
+    t.rays = seconds_since(t0);
+    const BakeStats st = r.stats;
+    log.info(fmt::format("relief bake: {} ({} triangles) -> {}x{}, {}x{} samples per texel; rays {} {:.6g} "
+                         "front, {:.6g} back (world units{})",
+                         o.high, group_digits(int64_t(high.triangle_count())), s.width, s.height, s.samples, s.samples,
+                         cage ? "from the cage" : "from an offset cage", cage ? 0.0 : r.distances.front,
+                         r.distances.back,
+                         (s.front_world < 0 || s.back_world < 0)
+                             ? fmt::format("; auto: {:.6g} = max(2% of the low poly's box diagonal, 1.25 x "
+                                           "the high poly's overhang up to 25%)", auto_d.front)
+                             : std::string()));
+    if (st.texels_missed > 0)
+        log.warning(fmt::format("{} of {} covered texels ({:.3f}%) found no high-poly surface within the ray "
+                                "segment; padding filled them (write --maps mask to see where). Raise "
+                                "--max-distance or --extrusion, or pass --cage.",
+                                group_digits(st.texels_missed), group_digits(st.texels_covered),
+                                100.0 * st.texels_missed / std::max<int64_t>(1, st.texels_covered)));
+    if (st.overlap_samples > 0)
+        log.warning(fmt::format("{} samples lie in overlapping UV triangles; the lowest-numbered triangle was "
+                                "baked there", group_digits(st.overlap_samples)));
+    if (st.backface_hits > 0)
+        log.info(fmt::format("relief bake: {} samples hit only back faces of the high poly (inside-out or "
+                             "mixed winding?); used the first back face", group_digits(st.backface_hits)));
+    w.options_text = fmt::format(
+        "source=high high={} samples={} frame={} green={} low-normals={} high-patch={} front={:.9g} back={:.9g}{}",
+        o.high, s.samples, to_string(s.frame), to_string(s.green), to_string(s.low_normals), to_string(s.refinement),
+        r.distances.front, r.distances.back, cage ? " cage=" + o.cage : std::string());
+    fields = fields_from(r, s);
+    check_maps_available(o.maps, fields, w);
+    t0 = Clock::now();
+    pad_fields(fields, w.padding);
+    t.pad = seconds_since(t0);
+    summary = fmt::format("relief bake: {} texels ({} covered), {} rays, {} misses ({} texels), ",
+                          group_digits(st.texels), group_digits(st.texels_covered), group_digits(st.rays),
+                          group_digits(st.sample_misses), group_digits(st.texels_missed));
+    result.statistics = {{"texels", double(st.texels)},
+                         {"texels_covered", double(st.texels_covered)},
+                         {"rays", double(st.rays)},
+                         {"sample_misses", double(st.sample_misses)},
+                         {"texels_missed", double(st.texels_missed)},
+                         {"backface_hits", double(st.backface_hits)},
+                         {"overlap_samples", double(st.overlap_samples)},
+                         {"high_triangles", double(high.triangle_count())}};
+}
+
+}  // namespace
+
+const OptionTable<BakeJob>& bake_job_options() {
+    static const OptionTable<BakeJob> table = make_bake_options();
+    return table;
+}
+
+void validate(const BakeJob& o) {
+    const bool from_height = !o.height.empty();
+    if (from_height == !o.high.empty())
+        throw Error("give exactly one of --high MESH (ray-cast bake) and --height IMAGE (height-map conversion)",
+                    ErrorKind::Usage);
+    if (!from_height && o.low.empty()) throw Error("a bake from --high needs the low-poly mesh (LOW)", ErrorKind::Usage);
+    if (o.output.empty()) throw Error("-o OUT is required", ErrorKind::Usage);
+    if (from_height && o.subdivide_deg > 0)
+        throw Error("--subdivide refines the low poly of a ray-cast bake; a --height conversion has none",
+                    ErrorKind::Usage);
+    if (o.maps.empty()) throw Error("--maps: no map to write", ErrorKind::Usage);
+}
+
+std::vector<std::string> output_paths(const BakeJob& job) {
+    std::vector<std::string> out;
+    for (BakeMap m : job.maps) out.push_back(bake_map_path(job.output, m));
+    return out;
+}
+
+std::vector<std::string> input_paths(const BakeJob& job) {
+    return option_paths(bake_job_options(), job, PathRole::Input);
+}
+
+JobResult run(const BakeJob& o, const JobContext& ctx) {
+    const auto t_all = Clock::now();
+    JobResult result;
+    const JobLog log(ctx, result);
+    // ---- validate everything that needs no file I/O -----------------------------------
+    validate(o);
+    const bool from_height = !o.height.empty();
+
+    BakeSettings s;
+    if (o.size) std::tie(s.width, s.height) = *o.size;
+    s.samples = o.samples;
+    s.frame = o.frame;
+    s.green = o.convention;
+    s.low_normals = o.low_normals;
+    s.refinement = o.high_patch;
+    if (o.bvh) s.bvh_quality = *o.bvh;
+    s.ray_mode = o.rays;
+    s.nthreads = ctx.threads;
+    if (o.max_distance) s.front_world = s.back_world = *o.max_distance;
+    if (o.extrusion) s.front_world = *o.extrusion;
+
+    MapWriteOptions w;
+    w.space = o.space;
+    w.padding.radius_px = o.padding;
+    w.padding.method = o.padding_method;
+    w.alpha = o.alpha;
+    w.dither = o.dither;
+    w.pixel_type = o.depth;
+    w.nthreads = ctx.threads;
+    w.job_key = ctx.job_key;
+
+    // Outputs: every path checked before any expensive work, so a bad one writes nothing.
+    const std::vector<std::string> out_paths = output_paths(o);
+    for (const std::string& p : out_paths) {
+        check_writable_path(p);
+        if (!can_write_image_format(p))
+            throw Error(p + ": no image format writes this extension (use .png, .exr, .tif, ...)", ErrorKind::Usage);
+    }
+
+    Phases t;
+    BakeFields fields;
+    std::string summary;
+    if (from_height) run_height(o, ctx, log, s, w, fields, summary, t);
+    else run_rays(o, ctx, log, s, w, fields, summary, t, result);
+    check_stop(ctx);
+
+    auto t0 = Clock::now();
+    result.outputs = write_bake_maps(o.maps, fields, o.output, w);
+    t.write = seconds_since(t0);
+    const double total = seconds_since(t_all);
+    if (from_height && summary.empty())
+        summary = fmt::format("relief bake: {}x{} texels from height map {}, {:.2f} s (load {:.2f}, filter {:.2f}, "
+                              "write {:.2f})", s.width, s.height, o.height, total, t.load, t.rays, t.write);
+    else if (from_height)
+        summary += fmt::format("{:.2f} s (load {:.2f}, filter {:.2f}, frames {:.2f}, padding {:.2f}, write {:.2f})",
+                               total, t.load, t.rays, t.bvh, t.pad, t.write);
+    else
+        summary += fmt::format("{:.2f} s (load {:.2f}, BVH {:.2f}, rays {:.2f}, padding {:.2f}, write {:.2f})", total,
+                               t.load, t.bvh, t.rays, t.pad, t.write);
+    result.summary = summary;
+    if (from_height) result.statistics.insert(result.statistics.begin(), {"texels", double(s.width) * s.height});
+    if (from_height)
+        result.timings = {{"load", t.load}, {"filter", t.rays}, {"frames", t.bvh},
+                          {"padding", t.pad}, {"write", t.write}, {"total", total}};
+    else
+        result.timings = {{"load", t.load}, {"bvh", t.bvh}, {"rays", t.rays},
+                          {"padding", t.pad}, {"write", t.write}, {"total", total}};
+    return result;
+}
+
+}  // namespace relief::jobs

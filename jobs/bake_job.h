@@ -1,0 +1,70 @@
+#pragma once
+// A bake job: high poly -> low poly by ray casting, or height map -> normal map (with an
+// optional low poly for object-space, normal-only and mask maps). docs/bake.md defines every
+// option; bake_job_options() is the one table of them.
+#include "bake/bake_maps.h"
+#include "bake/embree_scene.h"
+#include "bake/height_to_normal.h"
+#include "bake/map_metadata.h"
+#include "bake/padding.h"
+#include "bake/ray_bake.h"
+#include "core/image_io.h"
+#include "jobs/job.h"
+#include "jobs/options.h"
+#include "mesh/normal_interpolation.h"
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace relief::jobs {
+
+struct BakeJob {
+    std::string low;     ///< low-poly mesh with UVs (ray bake; optional with a height map)
+    std::string high;    ///< high-poly mesh (ray bake)
+    std::string height;  ///< height map (instead of `high`)
+    std::string cage;    ///< cage mesh with the low poly's topology
+    std::string output;  ///< the normal map; other maps go beside it (bake_map_path)
+    std::optional<std::pair<int, int>> size;  ///< none: 1024, or the height map's own size
+    std::vector<BakeMap> maps{BakeMap::Normal};
+    int samples = 1;  ///< N x N per texel
+    TangentFrame frame = TangentFrame::MikkTSpace;
+    NormalSpace space = NormalSpace::Tangent;
+    GreenConvention convention = GreenConvention::OpenGL;
+    NormalInterpolation low_normals = NormalInterpolation::Linear;
+    HitRefinement high_patch = HitRefinement::PN;
+    std::optional<double> extrusion;     ///< front distance, world units; none: auto
+    std::optional<double> max_distance;  ///< back (and front unless extrusion); none: auto
+    int padding = 16;                    ///< texels, or kInfinitePadding
+    PaddingMethod padding_method = PaddingMethod::Extend;
+    bool alpha = false;
+    std::optional<PixelType> depth;      ///< none: by extension
+    bool dither = false;
+    std::optional<BvhQuality> bvh;       ///< none: auto (by rays per high-poly triangle)
+    RayMode rays = RayMode::Packet16;
+    double subdivide_deg = 0.0;          ///< 0 = off
+    // height-map path
+    std::optional<double> scale;         ///< texels per stored 1.0; none: the map's metadata, else 1
+    HeightFilter filter = HeightFilter::Sobel;
+    WrapMode wrap = WrapMode::Clamp;
+    int channel = 0;
+};
+
+/// The options of a bake job, in the order `relief bake --help` lists them.
+const OptionTable<BakeJob>& bake_job_options();
+
+/// Checks what needs no file: exactly one of high and height, an output, option
+/// combinations. Throws relief::Error (Usage).
+void validate(const BakeJob& job);
+
+/// Every file the job writes (the -o path and its siblings), in map order.
+std::vector<std::string> output_paths(const BakeJob& job);
+/// Every file the job reads.
+std::vector<std::string> input_paths(const BakeJob& job);
+
+/// Runs the bake: validates, loads (through ctx.cache when given), bakes, pads, writes every
+/// map atomically. Throws relief::Error on bad input, usage or output; writes nothing then.
+JobResult run(const BakeJob& job, const JobContext& ctx = {});
+
+}  // namespace relief::jobs
