@@ -78,7 +78,9 @@ std::string resolve(const std::string& base_dir, const std::string& p) {
 
 std::vector<std::string> glob_files(const std::string& pattern, const std::string& where) {
     glob_t g{};
-    const int rc = ::glob(pattern.c_str(), GLOB_ERR, nullptr, &g);
+    // No GLOB_ERR: a folder that does not exist (or cannot be read) matches nothing, which
+    // the manifest reports as a note, rather than failing the whole batch.
+    const int rc = ::glob(pattern.c_str(), 0, nullptr, &g);
     std::vector<std::string> out;
     if (rc == 0)
         for (std::size_t i = 0; i < g.gl_pathc; ++i) {
@@ -95,13 +97,13 @@ std::vector<std::string> glob_files(const std::string& pattern, const std::strin
 void apply_value(AnyJob& job, const std::string& key, const json& value, const std::map<std::string, std::string>& vars,
                  const std::string& base_dir, const std::string& where) {
     const std::string at = fmt::format("{} \"{}\"", where, key);
-    if (!option_type(job, key)) set_option(job, key, "");  // throws: unknown option, listing the valid ones
-    const bool path = option_is_path(job, key);
-    auto text_of = [&](const json& v) {
-        std::string t = substitute(value_text(v, at), vars, at);
-        return path ? resolve(base_dir, t) : t;
-    };
     try {
+        if (!option_type(job, key)) set_option(job, key, "");  // throws: unknown option, listing the valid ones
+        const bool path = option_is_path(job, key);
+        auto text_of = [&](const json& v) {
+            std::string t = substitute(value_text(v, at), vars, at);
+            return path ? resolve(base_dir, t) : t;
+        };
         if (value.is_array()) {
             if (option_repeatable(job, key)) {
                 clear_option(job, key);
