@@ -11,7 +11,7 @@ packages=(
   libopenmesh-dev libglm-dev libembree-dev libtbb-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox fonts-dejavu-core
+  gnuplot-nox fonts-dejavu-core parallel
 )
 
 missing=()

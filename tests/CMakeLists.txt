@@ -25,3 +25,6 @@ foreach(_s ${_suites})
   add_test(NAME ${_s} COMMAND relief_tests --gtest_filter=${_s}.*:*/${_s}.*
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+
+# relief batch --shard through GNU parallel (Debian's parallel): 4 shards = one unsharded run.
+add_test(NAME BatchGnuParallel COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/batch_parallel.sh $<TARGET_FILE:relief>)
