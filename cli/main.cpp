@@ -10,6 +10,9 @@
 #include <cstdio>
 #include <exception>
 #include <malloc.h>
+#include <optional>
+
+#include <tbb/global_control.h>
 
 using namespace relief;
 using namespace relief::cli;
@@ -57,6 +60,12 @@ int main(int argc, char** argv) {
         const int rc = app.exit(e);
         return rc == 0 ? 0 : kExitUsage;
     }
+
+    // -j bounds every thread relief starts, through oneTBB's process-wide limit (Embree builds
+    // its BVHs on oneTBB too): a batch's concurrent jobs and their inner loops share N.
+    std::optional<tbb::global_control> thread_limit;
+    if (global.threads > 0)
+        thread_limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(global.threads));
 
     try {
         for (const auto& run : actions) {
