@@ -13,12 +13,15 @@
 #include "core/error.h"
 #include "core/math.h"
 #include "core/parallel.h"
+#include "mesh/assets.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -262,6 +265,27 @@ Image height_to_normals(const Image& height, const HeightToNormalOptions& o) {
         out.pixels[3 * t + 2] = static_cast<float>(1.0 / len);
     }
     return out;
+}
+
+namespace {
+
+// A metadata number, or NaN when absent or not a finite number.
+double metadata_number(const Image& img, const char* key) {
+    const std::string text = img.attribute(key);
+    double v = std::numeric_limits<double>::quiet_NaN();
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || !std::isfinite(v))
+        return std::numeric_limits<double>::quiet_NaN();
+    return v;
+}
+
+}  // namespace
+
+std::optional<HeightMapScale> height_scale_from_metadata(const Image& height) {
+    const double hs = metadata_number(height, kMetaHeightScale);
+    const double extent = metadata_number(height, kMetaExtent);
+    if (!(std::isfinite(hs) && std::isfinite(extent) && extent > 0)) return std::nullopt;
+    return HeightMapScale{hs * height.width / extent, hs, extent};
 }
 
 }  // namespace relief

@@ -74,4 +74,15 @@ struct HeightToNormalOptions {
 /// FLT_MAX that resampling overflows).
 Image height_to_normals(const Image& height, const HeightToNormalOptions& options);
 
+/// What a height map's metadata says its scale is: relief:height_scale (world units of a
+/// stored 1.0) and relief:extent (world units the map spans), as relief demo writes them,
+/// give scale_texels = height_scale * width / extent (docs/maps.md section 1). nullopt when
+/// either is missing, not a finite number, or the extent is not positive.
+struct HeightMapScale {
+    double scale_texels = 1.0;
+    double height_scale = 0.0;
+    double extent = 0.0;
+};
+std::optional<HeightMapScale> height_scale_from_metadata(const Image& height);
+
 }  // namespace relief

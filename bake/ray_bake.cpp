@@ -671,6 +671,10 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
 }
 
 BakeResult bake_from_uv_normals(const Mesh& low, const Image& uv_normals, const BakeSettings& s) {
+    return bake_from_uv_normals(low, uv_normals, UvNormalsFrame::MikkTSpace, s);
+}
+
+BakeResult bake_from_uv_normals(const Mesh& low, const Image& uv_normals, UvNormalsFrame from, const BakeSettings& s) {
     check_bake_inputs(low, nullptr, s);
     if (uv_normals.width != s.width || uv_normals.height != s.height || uv_normals.channels != 3)
         throw Error(fmt::format("bake_from_uv_normals: the normals are {}x{} with {} channels, expected {}x{} with 3",
@@ -679,7 +683,7 @@ BakeResult bake_from_uv_normals(const Mesh& low, const Image& uv_normals, const 
     const auto t_start = std::chrono::steady_clock::now();
     const int W = s.width, H = s.height, N = s.samples;
     const bool normal_only = s.frame == TangentFrame::NormalOnly;
-    const bool want_tangent = s.want_tangent && normal_only;
+    const bool want_tangent = s.want_tangent && (normal_only || from != UvNormalsFrame::MikkTSpace);
     const UvLayout layout = prepare_uv_layout(low, nullptr, s, true);
 
     BakeResult res;
@@ -711,13 +715,31 @@ BakeResult bake_from_uv_normals(const Mesh& low, const Image& uv_normals, const 
                             if (t < 0) continue;
                             const LowTri& lt = layout.tris[t];
                             const DVec3 c = barycentric(lt, DVec2(sx + 0.5, sy + 0.5) + ext.origin);
-                            const DVec3 o = mikk_world(lt, c, v);
+                            DVec3 o;
+                            if (from == UvNormalsFrame::MikkTSpace) {
+                                o = mikk_world(lt, c, v);
+                            } else {
+                                if (from == UvNormalsFrame::NormalOnly) {
+                                    const Frame f = normal_only_frame(Vec3(low_normal_at(layout, lt, c)));
+                                    o = v.x * DVec3(f.t) + v.y * DVec3(f.b) + v.z * DVec3(f.n);
+                                } else {
+                                    o = v;
+                                }
+                                const double ol = glm::length(o);
+                                o = ol > 0.0 && std::isfinite(ol) ? o / ol : DVec3(0, 0, 1);
+                            }
                             obj += o;
                             if (want_tangent) {
-                                const Frame f = normal_only_frame(Vec3(low_normal_at(layout, lt, c)));
-                                DVec3 local(glm::dot(o, DVec3(f.t)), glm::dot(o, DVec3(f.b)), glm::dot(o, DVec3(f.n)));
-                                const double l = glm::length(local);
-                                local = l > 0.0 && std::isfinite(l) ? local / l : DVec3(0, 0, 1);
+                                DVec3 local;
+                                if (normal_only) {
+                                    const Frame f = normal_only_frame(Vec3(low_normal_at(layout, lt, c)));
+                                    local = DVec3(glm::dot(o, DVec3(f.t)), glm::dot(o, DVec3(f.b)),
+                                                  glm::dot(o, DVec3(f.n)));
+                                    const double l = glm::length(local);
+                                    local = l > 0.0 && std::isfinite(l) ? local / l : DVec3(0, 0, 1);
+                                } else {
+                                    local = mikk_local(lt, c, o);
+                                }
                                 if (s.green == GreenConvention::DirectX) local.y = -local.y;
                                 tan += local;
                             }

@@ -174,6 +174,23 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
 /// relief::Error like check_bake_inputs, and when no texel is covered.
 BakeResult bake_from_uv_normals(const Mesh& low, const Image& uv_normals, const BakeSettings& settings);
 
+/// The frame the per-texel normals given to bake_from_uv_normals are in.
+enum class UvNormalsFrame {
+    MikkTSpace,  ///< the texture's (u, v) frame (a height map's normals, a MikkTSpace map)
+    NormalOnly,  ///< the seed's normal-only frame of the low poly's interpolated normal
+    Object,      ///< object space
+};
+
+/// bake_from_uv_normals for normals in any frame (OpenGL green for the tangent frames): at
+/// each sample the normal is carried into object space (MikkTSpace as above, the
+/// normal-only frame of s.low_normals' interpolated normal, or as it is) and from there
+/// into what is wanted: object (want_object) and the tangent frame s.frame (want_tangent,
+/// with s.green applied; left empty when `from` is MikkTSpace and s.frame is too, where the
+/// input is the map). The same sampling, means and errors as bake_from_uv_normals, which is
+/// this with `from` = MikkTSpace. (relief convert: maps from one frame into another.)
+BakeResult bake_from_uv_normals(const Mesh& low, const Image& normals, UvNormalsFrame from,
+                                const BakeSettings& settings);
+
 /// Pads r.tangent in place over every texel that is not Baked (infinite extend padding,
 /// unit vectors renormalized), so bilinear lookups at seams never read zeros; returns it.
 Image& pad_tangent_fully(BakeResult& r);

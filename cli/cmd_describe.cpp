@@ -5,6 +5,7 @@
 
 #include "cli/commands.h"
 #include "jobs/bake_job.h"
+#include "jobs/convert_job.h"
 #include "jobs/shade_job.h"
 
 #include <nlohmann/json.hpp>
@@ -73,7 +74,8 @@ Action setup_describe(CLI::App& app, const GlobalOptions&) {
         json j;
         j["relief-describe"] = 1;
         j["job_kinds"] = {{"bake", describe_table(jobs::bake_job_options())},
-                          {"shade", describe_table(jobs::shade_job_options())}};
+                          {"shade", describe_table(jobs::shade_job_options())},
+                          {"convert", describe_table(jobs::convert_job_options())}};
         json commands = json::object();
         for (const CLI::App* s : root->get_subcommands({})) commands[s->get_name()] = describe_command(s);
         j["commands"] = std::move(commands);

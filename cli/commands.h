@@ -3,6 +3,8 @@
 // RELIEF_REGISTER_COMMAND: a setup function adds the CLI11 subcommand and its options and
 // returns the action to run when it was chosen. The action is parse -> library calls ->
 // report, and returns an exit code; library errors (relief::Error) propagate to main.
+#include "core/error.h"
+
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -21,6 +23,9 @@ enum ExitCode : int {
     kExitInternal = 5,  ///< unexpected failure of a library
     kExitInterrupted = 130,  ///< stopped by SIGINT (128 + 2; SIGTERM gives 143)
 };
+
+/// The exit code of a library error of this kind.
+int exit_code_of(ErrorKind kind);
 
 struct GlobalOptions {
     bool quiet = false;

@@ -16,6 +16,16 @@ bool register_command(CommandSpec spec) {
 
 const std::vector<CommandSpec>& registered_commands() { return command_table(); }
 
+int exit_code_of(ErrorKind kind) {
+    switch (kind) {
+        case ErrorKind::Input: return kExitInput;
+        case ErrorKind::Usage: return kExitUsage;
+        case ErrorKind::Output: return kExitOutput;
+        case ErrorKind::Internal: return kExitInternal;
+    }
+    return kExitInternal;
+}
+
 void log_info(const GlobalOptions& g, const std::string& message) {
     if (!g.quiet) std::fprintf(stderr, "%s\n", message.c_str());
 }

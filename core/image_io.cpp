@@ -4,6 +4,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/image_metadata_oiio.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -16,6 +17,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <vector>
 
 namespace relief {
 
@@ -37,13 +39,12 @@ std::string lower_extension(const std::string& path) {
     return ext;
 }
 
-// What the format can store, given what was asked for.
-PixelType storable_type(const std::string& ext, PixelType wanted) {
-    if (ext == ".png") return (wanted == PixelType::UInt8) ? PixelType::UInt8 : PixelType::UInt16;
-    if (ext == ".exr") return (wanted == PixelType::Float) ? PixelType::Float : PixelType::Half;
-    if (ext == ".tif" || ext == ".tiff") return wanted;
-    if (ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tga") return PixelType::UInt8;
-    return wanted;
+// The sample types a format stores, by extension (first: what default_pixel_type picks).
+std::vector<PixelType> storable_types(const std::string& ext) {
+    if (ext == ".png") return {PixelType::UInt16, PixelType::UInt8};
+    if (ext == ".exr") return {PixelType::Half, PixelType::Float};
+    if (ext == ".tif" || ext == ".tiff") return {PixelType::UInt16, PixelType::UInt8, PixelType::Half, PixelType::Float};
+    return {PixelType::UInt8};
 }
 
 OIIO::TypeDesc to_typedesc(PixelType t) {
@@ -132,18 +133,56 @@ std::string source_date_time() {
     return buf;
 }
 
+// Tiles and MIP levels: only where the format has them, and levels of the sizes OpenEXR
+// and TIFF readers expect (each max(1, floor(side / 2)) of the one above).
+void check_texture_layout(const std::string& path, const OIIO::ImageOutput& out, const Image& image,
+                          const ImageWriteOptions& o, const std::vector<Image>& levels) {
+    if (o.tile_width < 0 || o.tile_height < 0 || (o.tile_width > 0) != (o.tile_height > 0))
+        throw Error(fmt::format("{}: tile size {}x{} is not valid", path, o.tile_width, o.tile_height),
+                    ErrorKind::Usage);
+    if (o.tile_width > 0 && !out.supports("tiles"))
+        throw Error(fmt::format("{}: {} files cannot be tiled (use .exr or .tif)", path, out.format_name()),
+                    ErrorKind::Usage);
+    if (levels.empty()) return;
+    if (!out.supports("mipmap") || o.tile_width == 0)
+        throw Error(fmt::format("{}: {} files cannot hold MIP levels{} (use .exr or .tif)", path, out.format_name(),
+                                o.tile_width == 0 ? " without tiles" : ""),
+                    ErrorKind::Usage);
+    int w = image.width, h = image.height;
+    for (std::size_t i = 0; i < levels.size(); ++i) {
+        w = std::max(1, w / 2);
+        h = std::max(1, h / 2);
+        if (levels[i].width != w || levels[i].height != h || levels[i].channels != image.channels ||
+            levels[i].pixels.size() != std::size_t(w) * h * image.channels)
+            throw Error(fmt::format("{}: MIP level {} is {}x{}x{}, expected {}x{}x{}", path, i + 1, levels[i].width,
+                                    levels[i].height, levels[i].channels, w, h, image.channels),
+                        ErrorKind::Internal);
+    }
+}
+
 }  // namespace
 
-PixelType default_pixel_type(const std::string& path) {
+PixelType default_pixel_type(const std::string& path) { return storable_types(lower_extension(path)).front(); }
+
+void check_pixel_type(const std::string& path, PixelType type) {
+    const std::vector<PixelType> ok = storable_types(lower_extension(path));
+    if (std::find(ok.begin(), ok.end(), type) != ok.end()) return;
+    std::string names;
+    for (PixelType t : ok) names += std::string(names.empty() ? "" : ", ") + to_string(t);
     const std::string ext = lower_extension(path);
-    if (ext == ".png" || ext == ".tif" || ext == ".tiff") return PixelType::UInt16;
-    if (ext == ".exr") return PixelType::Half;
-    return PixelType::UInt8;
+    throw Error(fmt::format("{}: a {} file cannot hold {} samples (it holds {})", path,
+                            ext.empty() ? std::string("file without extension") : ext.substr(1), to_string(type), names),
+                ErrorKind::Usage);
 }
 
 bool can_write_image_format(const std::string& path) {
     auto out = OIIO::ImageOutput::create(path);
     return out != nullptr;
+}
+
+bool can_write_mipmaps(const std::string& path) {
+    auto out = OIIO::ImageOutput::create(path);
+    return out && out->supports("tiles") && out->supports("mipmap");
 }
 
 Image read_image(const std::string& path) {
@@ -192,9 +231,11 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw Error(path + ": no image format writes this extension", ErrorKind::Output);
 
-    const PixelType type = storable_type(lower_extension(path), options.pixel_type);
+    const PixelType type = options.pixel_type.value_or(default_pixel_type(path));
+    check_pixel_type(path, type);
     OIIO::ImageSpec spec(image.width, image.height, image.channels, to_typedesc(type));
     if (image.channels == 2) spec.channelnames = {"R", "G"};
+    add_metadata(spec, options.metadata);
     std::map<std::string, std::string> attributes = image.attributes;
     for (const auto& [k, v] : options.attributes) attributes.insert_or_assign(k, v);
     for (const auto& [k, v] : attributes)
@@ -211,23 +252,42 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
     if (options.png_compression >= 0) spec.attribute("png:compressionLevel", std::min(options.png_compression, 9));
     if (options.png_filter > 0) spec.attribute("png:filter", options.png_filter);
 
+    // ---- tiled, MIP-mapped output (relief convert --mipmap) ------------------------------
+    const std::vector<Image> no_levels;
+    const std::vector<Image>& levels = options.mip_levels ? *options.mip_levels : no_levels;
+    check_texture_layout(path, *out, image, options, levels);
+    spec.tile_width = options.tile_width;
+    spec.tile_height = options.tile_height;
+    // --------------------------------------------------------------------------------------
+
     if (!out->open(target.temp_path(), spec))
         throw Error(path + ": cannot open for writing: " + out->geterror(), ErrorKind::Output);
-    bool ok = false;
-    switch (type) {
-        case PixelType::UInt8: {
-            auto q = quantize<uint8_t>(image, options.dither);
-            ok = out->write_image(OIIO::TypeDesc::UINT8, q.data());
-            break;
+    for (std::size_t level = 0; level <= levels.size(); ++level) {
+        const Image& img = level == 0 ? image : levels[level - 1];
+        if (level > 0) {  // the next MIP level, in the same file
+            OIIO::ImageSpec ls = spec;
+            ls.width = ls.full_width = img.width;
+            ls.height = ls.full_height = img.height;
+            if (!out->open(target.temp_path(), ls, OIIO::ImageOutput::AppendMIPLevel))
+                throw Error(fmt::format("{}: cannot add MIP level {}: {}", path, level, out->geterror()),
+                            ErrorKind::Output);
         }
-        case PixelType::UInt16: {
-            auto q = quantize<uint16_t>(image, options.dither);
-            ok = out->write_image(OIIO::TypeDesc::UINT16, q.data());
-            break;
+        bool ok = false;
+        switch (type) {
+            case PixelType::UInt8: {
+                auto q = quantize<uint8_t>(img, options.dither);
+                ok = out->write_image(OIIO::TypeDesc::UINT8, q.data());
+                break;
+            }
+            case PixelType::UInt16: {
+                auto q = quantize<uint16_t>(img, options.dither);
+                ok = out->write_image(OIIO::TypeDesc::UINT16, q.data());
+                break;
+            }
+            default: ok = out->write_image(OIIO::TypeDesc::FLOAT, img.pixels.data()); break;
         }
-        default: ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data()); break;
+        if (!ok) throw Error(path + ": write failed: " + out->geterror(), ErrorKind::Output);
     }
-    if (!ok) throw Error(path + ": write failed: " + out->geterror(), ErrorKind::Output);
     if (!out->close()) throw Error(path + ": close failed: " + out->geterror(), ErrorKind::Output);
     target.commit();
 }

@@ -3,9 +3,12 @@
 // under a temporary name in the destination directory and renamed over the target only
 // when complete, so an existing output is never left half-overwritten.
 #include "core/image.h"
+#include "core/image_metadata.h"
 
 #include <map>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace relief {
 
@@ -14,9 +17,10 @@ enum class PixelType { UInt8, UInt16, Half, Float };
 const char* to_string(PixelType t);
 
 struct ImageWriteOptions {
-    /// Stored sample type. Formats that cannot hold it get the nearest they can
-    /// (PNG: 8 or 16 bit; EXR: half or float); `default_pixel_type` picks per extension.
-    PixelType pixel_type = PixelType::UInt16;
+    /// Stored sample type; unset: the one the format stores best (`default_pixel_type`).
+    /// A type the format cannot hold (float in a PNG) is an error (check_pixel_type), never
+    /// a silent substitute.
+    std::optional<PixelType> pixel_type;
     /// Add triangular-PDF noise of one quantization step before rounding to 8 or 16 bits,
     /// which turns banding into fine grain. Deterministic (seeded by texel position).
     bool dither = false;
@@ -32,7 +36,20 @@ struct ImageWriteOptions {
     int png_filter = -1;
     /// Metadata stored besides the image's own attributes (same key: these win).
     std::map<std::string, std::string> attributes;
+    /// Typed metadata (carried over from another file, or texture attributes such as
+    /// fovcot), written before the string attributes above, which win on a clash.
+    std::vector<MetadataItem> metadata;
+    /// Tiled output (OpenEXR, TIFF): tile size in texels; 0 writes scanlines.
+    int tile_width = 0, tile_height = 0;
+    /// MIP-mapped output (OpenEXR, TIFF; needs tiles): the levels below the image, each
+    /// max(1, floor(side / 2)) of the one above, with the image's channel count. Not owned.
+    const std::vector<Image>* mip_levels = nullptr;
 };
+
+/// Throws relief::Error (Usage) naming the path, the format and the sample types it holds
+/// when the format of `path` cannot store `type` (PNG: 8, 16; OpenEXR: half, float; TIFF:
+/// 8, 16, half, float; JPEG, BMP, Targa, WebP and formats relief does not know: 8).
+void check_pixel_type(const std::string& path, PixelType type);
 
 /// The sample type a file extension stores best: 16-bit for PNG/TIFF, half for EXR,
 /// 8-bit for the rest.
@@ -53,5 +70,8 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
 
 /// True if OpenImageIO can write files with this path's extension.
 bool can_write_image_format(const std::string& path);
+
+/// True if OpenImageIO writes tiled, MIP-mapped files of this path's format (OpenEXR, TIFF).
+bool can_write_mipmaps(const std::string& path);
 
 }  // namespace relief

@@ -17,6 +17,10 @@ template <>
 const OptionTable<ShadeJob>& table_of<ShadeJob>() {
     return shade_job_options();
 }
+template <>
+const OptionTable<ConvertJob>& table_of<ConvertJob>() {
+    return convert_job_options();
+}
 
 template <class Job>
 const Option<Job>& option_or_throw(const std::string& kind, const std::string& name) {
@@ -34,17 +38,19 @@ std::string_view kind_name(const AnyJob& job) {
         [](const auto& j) -> std::string_view {
             using T = std::decay_t<decltype(j)>;
             if constexpr (std::is_same_v<T, BakeJob>) return "bake";
+            else if constexpr (std::is_same_v<T, ConvertJob>) return "convert";
             else return "shade";
         },
         job);
 }
 
-std::vector<std::string> kind_names() { return {"bake", "shade"}; }
+std::vector<std::string> kind_names() { return {"bake", "shade", "convert"}; }
 
 AnyJob make_job(std::string_view kind) {
     if (kind == "bake") return BakeJob{};
     if (kind == "shade") return ShadeJob{};
-    throw Error(fmt::format("unknown job kind '{}' (valid: bake, shade)", kind), ErrorKind::Usage);
+    if (kind == "convert") return ConvertJob{};
+    throw Error(fmt::format("unknown job kind '{}' (valid: bake, shade, convert)", kind), ErrorKind::Usage);
 }
 
 void set_option(AnyJob& job, const std::string& name, const std::string& value) {

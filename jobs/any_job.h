@@ -2,6 +2,7 @@
 // Every job kind behind one type, for the batch runner and `relief describe`: the kinds'
 // names and option tables, and the calls the runner makes on any job.
 #include "jobs/bake_job.h"
+#include "jobs/convert_job.h"
 #include "jobs/shade_job.h"
 
 #include <string>
@@ -11,9 +12,9 @@
 
 namespace relief::jobs {
 
-using AnyJob = std::variant<BakeJob, ShadeJob>;
+using AnyJob = std::variant<BakeJob, ShadeJob, ConvertJob>;
 
-/// "bake", "shade".
+/// "bake", "shade", "convert".
 std::string_view kind_name(const AnyJob& job);
 /// The kind names a manifest may use, in a stable order.
 std::vector<std::string> kind_names();

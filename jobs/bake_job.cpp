@@ -174,28 +174,16 @@ OptionTable<BakeJob> make_bake_options() {
     return t;
 }
 
-// A metadata number, or NaN when absent or not a finite number.
-double metadata_number(const Image& img, const char* key) {
-    const std::string text = img.attribute(key);
-    double v = std::numeric_limits<double>::quiet_NaN();
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || !std::isfinite(v))
-        return std::numeric_limits<double>::quiet_NaN();
-    return v;
-}
-
 // --scale when not given. A height map that says what a stored 1.0 is in world units
 // (relief:height_scale) and how wide it is in world units (relief:extent), as relief demo's
 // do, has scale = height_scale * width / extent texels (docs/maps.md section 1); any other
 // map gets 1, as before, and the log says so.
 double scale_from_metadata(const JobLog& log, const Image& height, const std::string& path) {
-    const double hs = metadata_number(height, kMetaHeightScale);
-    const double extent = metadata_number(height, kMetaExtent);
-    if (std::isfinite(hs) && std::isfinite(extent) && extent > 0) {
-        const double scale = hs * height.width / extent;
+    if (const auto m = height_scale_from_metadata(height)) {
         log.info(fmt::format("relief bake: --scale {:.6g} texels from {}'s metadata (height_scale {:.6g}, "
-                             "extent {:.6g}, {} texels wide)", scale, path, hs, extent, height.width));
-        return scale;
+                             "extent {:.6g}, {} texels wide)", m->scale_texels, path, m->height_scale, m->extent,
+                             height.width));
+        return m->scale_texels;
     }
     log.info(fmt::format("relief bake: {} has no relief:height_scale/relief:extent metadata; --scale 1 "
                          "(a stored 1.0 is one texel high)", path));
@@ -538,6 +526,11 @@ JobResult run(const BakeJob& o, const JobContext& ctx) {
         if (!can_write_image_format(p))
             throw Error(p + ": no image format writes this extension (use .png, .exr, .tif, ...)", ErrorKind::Usage);
     }
+    // --depth the format cannot hold (float in a PNG) is refused, not substituted (the height
+    // map is always float EXR and the mask 8-bit PNG).
+    if (o.depth)
+        for (BakeMap m : o.maps)
+            if (m != BakeMap::Height && m != BakeMap::Mask) check_pixel_type(bake_map_path(o.output, m), *o.depth);
 
     Phases t;
     BakeFields fields;

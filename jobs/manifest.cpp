@@ -23,11 +23,13 @@ using json = nlohmann::json;
 
 constexpr int kManifestVersion = 1;
 
+}  // namespace
+
 // {path}, {name}, {stem}, {ext}, {dir} of the file a foreach entry matched; "{{" and "}}"
 // are literal braces. An unknown placeholder is an error (a typo would otherwise name
 // every output the same).
-std::string substitute(const std::string& text, const std::map<std::string, std::string>& vars,
-                       const std::string& where) {
+std::string substitute_placeholders(const std::string& text, const std::map<std::string, std::string>& vars,
+                                    const std::string& where) {
     std::string out;
     for (std::size_t i = 0; i < text.size(); ++i) {
         const char c = text[i];
@@ -57,6 +59,22 @@ std::string substitute(const std::string& text, const std::map<std::string, std:
         }
     }
     return out;
+}
+
+std::map<std::string, std::string> file_placeholders(const std::string& file) {
+    const fs::path p(file);
+    return {{"path", file},
+            {"name", p.filename().string()},
+            {"stem", p.stem().string()},
+            {"ext", p.extension().string()},
+            {"dir", p.parent_path().string()}};
+}
+
+namespace {
+
+std::string substitute(const std::string& text, const std::map<std::string, std::string>& vars,
+                       const std::string& where) {
+    return substitute_placeholders(text, vars, where);
 }
 
 // A JSON value as option text: strings as they are, whole numbers without a fraction,
@@ -163,7 +181,7 @@ Manifest parse_manifest(const std::string& text, const std::string& name, const 
         const json& e = entries[i];
         if (!e.is_object()) throw Error(where + ": a job is an object with a \"kind\"", ErrorKind::Usage);
         if (!e.contains("kind") || !e["kind"].is_string())
-            throw Error(where + ": needs \"kind\" (bake or shade)", ErrorKind::Usage);
+            throw Error(where + ": needs \"kind\" (bake, shade or convert)", ErrorKind::Usage);
         const std::string kind = e["kind"].get<std::string>();
         AnyJob proto;
         try {
@@ -189,12 +207,7 @@ Manifest parse_manifest(const std::string& text, const std::string& name, const 
                 if (files.empty()) m.notes.push_back(fmt::format("{}: \"foreach\" '{}' matched no file", where, pattern));
                 for (const std::string& file : files) {
                     if (!seen.insert(file).second) continue;
-                    const fs::path p(file);
-                    expansions.push_back({{"path", file},
-                                          {"name", p.filename().string()},
-                                          {"stem", p.stem().string()},
-                                          {"ext", p.extension().string()},
-                                          {"dir", p.parent_path().string()}});
+                    expansions.push_back(file_placeholders(file));
                 }
             }
         } else {

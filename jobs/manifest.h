@@ -5,6 +5,7 @@
 // folder.
 #include "jobs/any_job.h"
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,15 @@ struct Manifest {
 Manifest load_manifest(const std::string& path);
 /// The same from JSON text; relative paths resolve against `base_dir` ("" = as written).
 Manifest parse_manifest(const std::string& text, const std::string& name, const std::string& base_dir);
+
+/// The placeholders of a file named by a foreach entry (or by `relief convert IN...`):
+/// {path} (the file), {name}, {stem}, {ext} (with its dot), {dir}.
+std::map<std::string, std::string> file_placeholders(const std::string& file);
+/// `text` with every placeholder of `vars` replaced; "{{" and "}}" are literal braces.
+/// Throws relief::Error (Usage) naming `where` for an unclosed brace or an unknown
+/// placeholder (a typo would otherwise name every output the same).
+std::string substitute_placeholders(const std::string& text, const std::map<std::string, std::string>& vars,
+                                    const std::string& where);
 
 /// A complete manifest that runs on the files `relief demo` writes (to `demo_dir`), for
 /// `relief batch --example`.

@@ -145,21 +145,29 @@ void apply_separable(Image& image, const OCIO::ConstCPUProcessorRcPtr& cpu) {
 
 }  // namespace
 
-void convert_to_scene_linear(Image& image, const std::string& from, const ColourOptions& options) {
+void convert_colour_space(Image& image, const std::string& from, const std::string& to,
+                          const ColourOptions& options) {
     if (image.channels < 3) throw Error("colour conversion needs an RGB image", ErrorKind::Internal);
     const Resolved r = resolve(options);
     try {
-        if (!r.config->getColorSpace(from.c_str())) {
-            std::string known;
-            for (int i = 0; i < r.config->getNumColorSpaces(); ++i)
-                known += std::string(known.empty() ? "" : ", ") + r.config->getColorSpaceNameByIndex(i);
-            throw Error(fmt::format("colour config {}: no colour space '{}' (known: {})", r.source, from, known),
-                        ErrorKind::Usage);
-        }
-        apply_processor(image, r.config->getProcessor(from.c_str(), r.input.c_str())->getDefaultCPUProcessor());
+        for (const std::string& space : {from, to})
+            if (!r.config->getColorSpace(space.c_str())) {
+                std::string known;
+                for (int i = 0; i < r.config->getNumColorSpaces(); ++i)
+                    known += std::string(known.empty() ? "" : ", ") + r.config->getColorSpaceNameByIndex(i);
+                throw Error(fmt::format("colour config {}: no colour space '{}' (known: {})", r.source, space, known),
+                            ErrorKind::Usage);
+            }
+        apply_processor(image, r.config->getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor());
     } catch (const OCIO::Exception& e) {
         throw Error(fmt::format("colour config {}: {}", r.source, e.what()));
     }
+}
+
+std::string scene_linear_space(const ColourOptions& options) { return resolve(options).input; }
+
+void convert_to_scene_linear(Image& image, const std::string& from, const ColourOptions& options) {
+    convert_colour_space(image, from, resolve(options).input, options);
 }
 
 void apply_display_transform(Image& image, const ColourOptions& options) {

@@ -24,6 +24,15 @@ void apply_display_transform(Image& image, const ColourOptions& options = {});
 /// relief::Error naming the config and the space when the config does not know it.
 void convert_to_scene_linear(Image& image, const std::string& from, const ColourOptions& options = {});
 
+/// Converts the first three channels of an image in place from colour space `from` to `to`
+/// (names or roles of the config; relief convert's colour maps). Throws relief::Error
+/// (Usage) naming the config and a space it does not know, listing the ones it does.
+void convert_colour_space(Image& image, const std::string& from, const std::string& to,
+                          const ColourOptions& options = {});
+
+/// The name of the config's scene_linear colour space ("linear" in the built-in config).
+std::string scene_linear_space(const ColourOptions& options = {});
+
 /// Describes which config, display and view apply_display_transform would use.
 std::string describe_display_transform(const ColourOptions& options = {});
 

@@ -151,7 +151,7 @@ TEST(Batch, ManifestErrorsNameTheEntryAndTheProblem) {
         {R"({"jobs": {}})", "needs a \"jobs\" list", ErrorKind::Usage},
         {R"({"relief-batch": 2, "jobs": []})", "\"relief-batch\" must be 1", ErrorKind::Usage},
         {R"({"jobs": [], "colour": 1})", "unknown top-level key \"colour\"", ErrorKind::Usage},
-        {R"({"jobs": [{"kind": "paint"}]})", "jobs[0]: unknown job kind 'paint' (valid: bake, shade)",
+        {R"({"jobs": [{"kind": "paint"}]})", "jobs[0]: unknown job kind 'paint' (valid: bake, shade, convert)",
          ErrorKind::Usage},
         {R"({"jobs": [{"output": "a.png"}]})", "jobs[0]: needs \"kind\"", ErrorKind::Usage},
         {R"({"jobs": [{"kind": "bake", "hieght": "h.png", "output": "a.png"}]})",
