@@ -51,7 +51,7 @@ Action setup_convert(CLI::App& app, const GlobalOptions& g) {
     auto options = bind_job_options(cmd, jobs::convert_job_options());
     // IN...: the table's one input per job, many on the command line.
     CLI::Option* inputs = cmd->get_option("input");
-    inputs->expected(1, CLI::detail::expected_max_vector_size);
+    inputs->expected(1, CLI::detail::expected_max_vector_size)->allow_extra_args();
     inputs->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     return [cmd, options, inputs, &g]() -> int {
         if (!*cmd) return -1;

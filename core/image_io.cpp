@@ -144,7 +144,7 @@ void check_texture_layout(const std::string& path, const OIIO::ImageOutput& out,
         throw Error(fmt::format("{}: {} files cannot be tiled (use .exr or .tif)", path, out.format_name()),
                     ErrorKind::Usage);
     if (levels.empty()) return;
-    if (!out.supports("mipmap") || o.tile_width == 0)
+    if (!(out.supports("mipmap") || out.supports("multiimage")) || o.tile_width == 0)
         throw Error(fmt::format("{}: {} files cannot hold MIP levels{} (use .exr or .tif)", path, out.format_name(),
                                 o.tile_width == 0 ? " without tiles" : ""),
                     ErrorKind::Usage);
@@ -182,7 +182,8 @@ bool can_write_image_format(const std::string& path) {
 
 bool can_write_mipmaps(const std::string& path) {
     auto out = OIIO::ImageOutput::create(path);
-    return out && out->supports("tiles") && out->supports("mipmap");
+    // TIFF keeps MIP levels as subimages (what maketx writes and OpenImageIO reads as levels).
+    return out && out->supports("tiles") && (out->supports("mipmap") || out->supports("multiimage"));
 }
 
 Image read_image(const std::string& path) {
@@ -268,7 +269,10 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
             OIIO::ImageSpec ls = spec;
             ls.width = ls.full_width = img.width;
             ls.height = ls.full_height = img.height;
-            if (!out->open(target.temp_path(), ls, OIIO::ImageOutput::AppendMIPLevel))
+            // OpenEXR has MIP levels; TIFF stores them as further subimages, as maketx does.
+            const auto mode = out->supports("mipmap") ? OIIO::ImageOutput::AppendMIPLevel
+                                                      : OIIO::ImageOutput::AppendSubimage;
+            if (!out->open(target.temp_path(), ls, mode))
                 throw Error(fmt::format("{}: cannot add MIP level {}: {}", path, level, out->geterror()),
                             ErrorKind::Output);
         }

@@ -3,6 +3,8 @@
 #include "core/image_metadata.h"
 
 #include "core/error.h"
+#include "core/image.h"
+#include "core/image_io.h"
 #include "core/image_metadata_oiio.h"
 
 #include <OpenImageIO/imageio.h>
@@ -46,35 +48,39 @@ std::optional<std::string> png_colour_chunk(const std::string& path) {
     if (!f) return std::nullopt;
     unsigned char sig[8];
     if (std::fread(sig, 1, 8, f.get()) != 8 || std::memcmp(sig, "\x89PNG\r\n\x1a\n", 8) != 0) return std::nullopt;
+    // The colour chunks precede the image data; the most specific one names the tag.
+    std::optional<std::string> srgb, icc, gamma;
     for (int guard = 0; guard < 10000; ++guard) {
         unsigned char head[8];
-        if (std::fread(head, 1, 8, f.get()) != 8) return std::nullopt;
+        if (std::fread(head, 1, 8, f.get()) != 8) break;
         const uint32_t len = (uint32_t(head[0]) << 24) | (uint32_t(head[1]) << 16) | (uint32_t(head[2]) << 8) | head[3];
         const std::string type(reinterpret_cast<const char*>(head + 4), 4);
-        if (type == "IDAT" || type == "IEND" || len > (1u << 31)) return std::nullopt;
-        if (type == "sRGB") return std::string("a PNG sRGB chunk");
-        if (type == "gAMA" && len == 4) {
+        if (type == "IDAT" || type == "IEND" || len > (1u << 31)) break;
+        long skip = long(len) + 4;  // the data and its CRC
+        if (type == "sRGB") {
+            srgb = "a PNG sRGB chunk";
+        } else if (type == "gAMA" && len == 4) {
             unsigned char g[4];
-            if (std::fread(g, 1, 4, f.get()) != 4) return std::nullopt;
+            if (std::fread(g, 1, 4, f.get()) != 4) break;
+            skip -= 4;
             const uint32_t v = (uint32_t(g[0]) << 24) | (uint32_t(g[1]) << 16) | (uint32_t(g[2]) << 8) | g[3];
             // gAMA holds 100000 / display gamma; 100000 is linear.
-            if (v != 100000 && v != 0)
-                return fmt::format("a PNG gAMA chunk (gamma {:.3g})", 100000.0 / double(v));
-            if (std::fseek(f.get(), 4, SEEK_CUR) != 0) return std::nullopt;  // CRC
-            continue;
-        }
-        if (type == "iCCP") {
+            if (v != 100000 && v != 0) gamma = fmt::format("a PNG gAMA chunk (gamma {:.3g})", 100000.0 / double(v));
+        } else if (type == "iCCP") {
             std::string name;
             for (uint32_t i = 0; i < std::min<uint32_t>(len, 80); ++i) {
                 const int c = std::fgetc(f.get());
+                --skip;
                 if (c <= 0) break;
                 name += static_cast<char>(c);
             }
-            return fmt::format("a PNG iCCP chunk (ICC profile '{}')", name);
+            icc = fmt::format("a PNG iCCP chunk (ICC profile '{}')", name);
         }
-        if (std::fseek(f.get(), long(len) + 4, SEEK_CUR) != 0) return std::nullopt;
+        if (std::fseek(f.get(), skip, SEEK_CUR) != 0) break;
     }
-    return std::nullopt;
+    if (srgb) return srgb;
+    if (icc) return icc;
+    return gamma;
 }
 
 bool nonlinear_space_name(const std::string& name) {
@@ -157,6 +163,25 @@ ImageFileInfo read_image_file_info(const std::string& path) {
     in->close();
     (void)OIIO::geterror();  // seek_subimage past the last level records an error
     return info;
+}
+
+Image read_image_level(const std::string& path, int level) {
+    const ImageFileInfo info = read_image_file_info(path);  // the missing-file and format errors
+    if (level < 0 || level >= info.mip_levels)
+        throw Error(fmt::format("{}: has {} MIP level(s); there is no level {}", path, info.mip_levels, level));
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
+    if (!in || !in->seek_subimage(0, level)) throw Error(path + ": cannot read image: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    if (static_cast<long long>(spec.width) * spec.height > kMaxImagePixels)
+        throw Error(fmt::format("{}: MIP level {} is {}x{}, larger than relief reads", path, level, spec.width,
+                                spec.height));
+    Image img(spec.width, spec.height, spec.nchannels);
+    if (!in->read_image(0, level, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
+        throw Error(fmt::format("{}: cannot read MIP level {}: {}", path, level, in->geterror()));
+    in->close();
+    return img;
 }
 
 std::vector<MetadataItem> carried_metadata(const ImageFileInfo& info, bool colour_changed) {

@@ -2,6 +2,8 @@
 // An image file's own metadata, typed (what OpenImageIO reports in the header: strings,
 // numbers, matrices), so a conversion can carry it into the file it writes, and the colour
 // tags a file really carries, so a data map that says it is sRGB is noticed.
+#include "core/image.h"
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -38,6 +40,11 @@ struct ImageFileInfo {
 /// Reads the header of the first subimage. Throws relief::Error (Input) naming the file
 /// when it is missing or not an image OpenImageIO reads.
 ImageFileInfo read_image_file_info(const std::string& path);
+
+/// Reads MIP level `level` (0 = the top) of the first subimage, every channel as float,
+/// without metadata (tests and tools that inspect textures). Throws relief::Error (Input)
+/// naming the file when it is unreadable or has no such level.
+Image read_image_level(const std::string& path, int level);
 
 /// The attributes a converted copy keeps: the file's own metadata (descriptions, authors,
 /// copyrights, resolutions, Exif/IPTC/XMP, PNG text, custom EXR attributes), without what
