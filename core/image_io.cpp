@@ -66,7 +66,9 @@ float hash_unit(uint32_t x, uint32_t y, uint32_t c) {
 }
 
 template <class T>
-std::vector<T> quantize(const Image& img, bool dither) {
+std::vector<T> quantize(const Image& img, bool dither,
+                        ImageWriteOptions::DitherNoise noise = ImageWriteOptions::DitherNoise::Triangular) {
+    const bool rectangular = noise == ImageWriteOptions::DitherNoise::Rectangular;
     constexpr float kMax = static_cast<float>(std::numeric_limits<T>::max());
     std::vector<T> out(img.pixels.size());
     for (int y = 0; y < img.height; ++y) {
@@ -77,8 +79,10 @@ std::vector<T> quantize(const Image& img, bool dither) {
                 if (!std::isfinite(v)) v = 0.0f;
                 v = std::clamp(v, 0.0f, 1.0f) * kMax;
                 if (dither) {
-                    // Triangular PDF over (-1, 1) steps: removes banding without bias.
-                    const float r = hash_unit(x, y, 2 * c) + hash_unit(x, y, 2 * c + 1) - 1.0f;
+                    // Triangular PDF over (-1, 1) steps: removes banding without bias;
+                    // rectangular over [-0.5, 0.5): keeps values that are on a step.
+                    const float r = rectangular ? hash_unit(x, y, 2 * c) - 0.5f
+                                                : hash_unit(x, y, 2 * c) + hash_unit(x, y, 2 * c + 1) - 1.0f;
                     v += r;
                 }
                 out[i] = static_cast<T>(std::clamp(std::lround(v), 0L, static_cast<long>(kMax)));
@@ -279,12 +283,12 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
         bool ok = false;
         switch (type) {
             case PixelType::UInt8: {
-                auto q = quantize<uint8_t>(img, options.dither);
+                auto q = quantize<uint8_t>(img, options.dither, options.dither_noise);
                 ok = out->write_image(OIIO::TypeDesc::UINT8, q.data());
                 break;
             }
             case PixelType::UInt16: {
-                auto q = quantize<uint16_t>(img, options.dither);
+                auto q = quantize<uint16_t>(img, options.dither, options.dither_noise);
                 ok = out->write_image(OIIO::TypeDesc::UINT16, q.data());
                 break;
             }

@@ -24,6 +24,12 @@ struct ImageWriteOptions {
     /// Add triangular-PDF noise of one quantization step before rounding to 8 or 16 bits,
     /// which turns banding into fine grain. Deterministic (seeded by texel position).
     bool dither = false;
+    /// The noise `dither` adds. Triangular: two uniforms, (-1, 1) step, noise independent
+    /// of the signal, but values already on a step move too (and are biased at 0 and 1).
+    /// Rectangular: one uniform, [-0.5, 0.5) step: unbiased, and a value on a step stays
+    /// exactly there, which data maps want (a flat normal's z = 1 stays 1; relief convert).
+    enum class DitherNoise { Triangular, Rectangular };
+    DitherNoise dither_noise = DitherNoise::Triangular;
     /// Colour space recorded in the file ("oiio:ColorSpace"); empty records none. Data
     /// maps (normals, heights) are written as "Linear" by their writers, previews "sRGB".
     std::string color_space;

@@ -562,7 +562,7 @@ NormalEncoding normal_encoding(MapEncoding e) {
 }
 
 // Decoded unit normals (3 channels, OpenGL green) of a normal or cosine map.
-Image decode_input(const ConvertJob& o, const Image& raw, const NormalLayout& in, const JobLog& log) {
+Image decode_input(const ConvertJob& o, Image&& raw, const NormalLayout& in, const JobLog& log) {
     if (in.encoding == MapEncoding::Cosine) {
         if (raw.channels < kCosineMapChannels)
             throw Error(fmt::format("{}: has {} channels; a cosine map has {} (bake/cosine_map.h)", o.input,
@@ -573,16 +573,12 @@ Image decode_input(const ConvertJob& o, const Image& raw, const NormalLayout& in
     ov.space = in.space;
     ov.frame = in.frame;
     ov.green = in.green;
-    ov.encoding = normal_encoding(in.encoding);
+    // Not for a plain rgb map: a two-channel one without relief metadata is then read as
+    // X, Y with Z reconstructed (shade/maps.h), as relief shade reads it.
+    if (in.encoding != MapEncoding::Rgb || o.input_encoding) ov.encoding = normal_encoding(in.encoding);
     MapReport report;
-    Image copy;
-    copy.width = raw.width;
-    copy.height = raw.height;
-    copy.channels = raw.channels;
-    copy.pixels = raw.pixels;
-    copy.attributes = raw.attributes;
-    if (raw.attribute(kMetaKind) != "normal") copy.attributes.erase(kMetaKind);
-    const LoadedNormalMap m = decode_normal_map(std::move(copy), o.input, ov, TextureWrap::Clamp, report);
+    if (raw.attribute(kMetaKind) != "normal") raw.attributes.erase(kMetaKind);  // --input-kind normal
+    const LoadedNormalMap m = decode_normal_map(std::move(raw), o.input, ov, TextureWrap::Clamp, report);
     for (const std::string& w : report.warnings) log.warning(w);
     return texture_to_image(m.texture);
 }
@@ -806,10 +802,8 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
                 log.info(fmt::format("relief convert: {} has no relief:height_scale/relief:extent metadata; "
                                      "--scale 1 (a stored 1.0 is one texel high)", o.input));
             }
-            vectors = height_to_normals(raw, h);  // MikkTSpace (u, v) frame, OpenGL green
+            vectors = height_to_normals(raw, h);  // MikkTSpace (u, v) frame, OpenGL green, output size
             p.in = NormalLayout{};
-            p.in_w = p.out_w;
-            p.in_h = p.out_h;
             layout_text = fmt::format("height -> normal (filter {}, scale {:.6g}, wrap {})", to_string(o.height_filter),
                                       h.scale_texels, to_string(o.wrap));
         } else {
@@ -834,8 +828,10 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
         const bool tangent_out = p.out.space == NormalSpace::Tangent;
         const bool same_frame = p.out.space == p.in.space && (!tangent_out || p.out.frame == p.in.frame);
         const bool same_green = !tangent_out || p.out.green == p.in.green;
+        // A two-channel X, Y map (rgb without Z) becomes rgb when --encoding says so.
+        const bool xy_to_rgb = !o.from_height && p.in.encoding == MapEncoding::Rgb && raw.channels == 2 && o.encoding;
         const bool unchanged_texels = same_frame && !p.resize && !p.mip && !o.store_variance && !o.from_height &&
-                                      p.out.encoding == p.in.encoding;
+                                      p.out.encoding == p.in.encoding && !xy_to_rgb;
         if (!same_frame && o.mesh.empty())
             throw Error(fmt::format("{} -> {} needs the low poly (--mesh LOW): the tangent frames come from its UV "
                                     "layout", describe(p.in), describe(p.out)),
@@ -856,43 +852,58 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
             flip_green_in_channels(img, p.out.encoding);
             levels.push_back(std::move(img));
         } else {
+            Image alpha;  // rgb's 4th channel (a bake's coverage) goes along to rgb outputs
             if (!o.from_height) {
                 const int used = p.in.encoding == MapEncoding::Rgb      ? 3
                                  : p.in.encoding == MapEncoding::Cosine ? 4
                                                                         : 2;
-                vectors = decode_input(o, raw, p.in, log);
-                // rgb's 4th channel (alpha: a bake's coverage) goes along to rgb outputs.
                 const int spare = raw.channels - used - (used == 2 && raw.channels == 3 ? 1 : 0);
                 if (spare > 0 && !(p.in.encoding == MapEncoding::Rgb && p.out.encoding == MapEncoding::Rgb))
                     log.info(fmt::format("relief convert: {}'s {} channel(s) after the {} encoding's {} are not "
                                          "carried into a {} map", o.input, spare, to_string(p.in.encoding), used,
                                          to_string(p.out.encoding)));
+                if (p.in.encoding == MapEncoding::Rgb && p.out.encoding == MapEncoding::Rgb && raw.channels >= 4)
+                    alpha = channel_of(raw, 3);
+                // The decoder takes the pixels; `raw` keeps the description.
+                Image pixels;
+                pixels.width = raw.width;
+                pixels.height = raw.height;
+                pixels.channels = raw.channels;
+                pixels.pixels = std::move(raw.pixels);
+                pixels.attributes = raw.attributes;
+                vectors = decode_input(o, std::move(pixels), p.in, log);
             }
-            Image alpha;
-            if (!o.from_height && p.in.encoding == MapEncoding::Rgb && p.out.encoding == MapEncoding::Rgb &&
-                raw.channels >= 4)
-                alpha = channel_of(raw, 3);
             check_stop(ctx);
+            NormalLayout at = p.in;  // the layout `vectors` are in
+            auto odd_of = [](const NormalLayout& l) {
+                // A mirrored copy of a tangent-space map flips its normals' x (y) across the mirror line.
+                return l.space == NormalSpace::Tangent ? OddChannels{0, 1} : OddChannels{};
+            };
             std::shared_ptr<const CachedMesh> low;
             if (!same_frame) {
                 low = load_low(ctx, o.mesh);
                 for (const auto& w : low->report.warnings) log.warning(w);
             }
-            // Frames where the map has more texels (the input's size when shrinking, the
-            // output's when enlarging); filtering on the decoded vectors, never the channels.
-            const bool frames_after = !same_frame && double(p.out_w) * p.out_h > double(p.in_w) * p.in_h;
-            if (!same_frame && !frames_after) vectors = convert_frames(vectors, p.in, p.out, low->mesh, o, ctx, log, result);
-            const OddChannels odd = tangent_out ? OddChannels{0, 1} : OddChannels{};
-            if (p.resize) {
-                vectors = resample_separable(vectors, p.out_w, p.out_h, o.filter, o.wrap, ctx.threads,
-                                             p.in.space == NormalSpace::Tangent ? OddChannels{0, 1} : OddChannels{});
-                if (!alpha.empty()) alpha = resample_separable(alpha, p.out_w, p.out_h, o.filter, o.wrap, ctx.threads);
-                if (o.filter == ResampleFilter::Box && p.out_w > p.in_w)
+            // Frames where the map has more texels (before shrinking, after enlarging); sizes
+            // change on the decoded vectors, never on the channels.
+            const bool frames_first = !same_frame && double(p.out_w) * p.out_h <= double(vectors.width) * vectors.height;
+            if (frames_first) {
+                vectors = convert_frames(vectors, at, p.out, low->mesh, o, ctx, log, result);
+                at = p.out;
+            }
+            if (vectors.width != p.out_w || vectors.height != p.out_h) {
+                if (o.filter == ResampleFilter::Box && p.out_w > vectors.width)
                     log.info("relief convert: enlarging with --filter box blends the two nearest texels; "
                              "--filter lanczos keeps more detail");
+                vectors = resample_separable(vectors, p.out_w, p.out_h, o.filter, o.wrap, ctx.threads, odd_of(at));
+                if (!alpha.empty()) alpha = resample_separable(alpha, p.out_w, p.out_h, o.filter, o.wrap, ctx.threads);
             }
-            if (frames_after) vectors = convert_frames(normalize_vectors(vectors, nullptr, ctx.threads), p.in, p.out,
-                                                       low->mesh, o, ctx, log, result);
+            if (!same_frame && !frames_first) {
+                vectors = convert_frames(normalize_vectors(vectors, nullptr, ctx.threads), at, p.out, low->mesh, o, ctx,
+                                         log, result);
+                at = p.out;
+            }
+            const OddChannels odd = odd_of(at);
             check_stop(ctx);
             log.progress(0.5);
             std::vector<Image> means;  // per level: the mean of the top level's unit normals
@@ -940,13 +951,19 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
                     levels.front().attributes["relief:toksvig-exponent"] = number_text(o.toksvig_exponent);
             }
         }
-        // The output's description; with --store-variance, its channel's keys too.
+        // The output's description; with --store-variance, its channel's keys too. A
+        // two-channel X, Y map that keeps its texels keeps no description: relief has no
+        // encoding for it, and readers reconstruct Z as they did.
         Image& top = levels.front();
         std::map<std::string, std::string> keys;
         for (const char* k : {"relief:variance", "relief:variance-channel", "relief:toksvig-exponent"})
             if (top.attributes.count(k)) keys[k] = top.attributes[k];
         top.attributes.clear();
-        if (p.out.encoding == MapEncoding::Cosine) {
+        const bool xy_kept = unchanged_texels && p.in.encoding == MapEncoding::Rgb && top.channels == 2;
+        if (xy_kept) {
+            log.info(fmt::format("relief convert: {} has two channels (X, Y) and no relief metadata; written as "
+                                 "it is, without a description", o.input));
+        } else if (p.out.encoding == MapEncoding::Cosine) {
             top.attributes[kMetaKind] = kCosineMapKind;
             top.attributes[kMetaLayout] = kCosineMapLayout;
             top.attributes[kMetaFrame] = std::string(to_string(p.out.frame));
@@ -1024,6 +1041,7 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
     ImageWriteOptions w;
     w.pixel_type = p.out_type;
     w.dither = p.dither;
+    w.dither_noise = ImageWriteOptions::DitherNoise::Rectangular;  // values on a step stay there
     w.color_space = colour_space;
     if (!ctx.job_key.empty()) w.attributes[kMetaJobKey] = ctx.job_key;
     w.metadata = carried_metadata(info, colour_changed);

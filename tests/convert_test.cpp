@@ -205,6 +205,160 @@ TEST(ConvertRoundTrip, ObjectSpaceMatchesTheBakesOwn) {
     EXPECT_LE(sp.max, kMax16.rgb + 1e-4);
 }
 
+TEST(ConvertRoundTrip, FramesAtTheLargerSizeWhenResizing) {
+    const DemoMaps& m = demo_maps();
+    const Scratch dir;
+    // Shrinking: the frames at the input's 512^2, then the 2 x 2 means, against the bake's own
+    // object-space field's 2 x 2 means (blocks its UVs cover entirely).
+    const DemoAsset a = make_demo_asset("bumpy-sphere");
+    BakeSettings s;
+    s.width = s.height = 512;
+    s.want_coverage = s.want_distance = false;
+    const BakeResult r = bake_from_high(a.low, nullptr, a.high, s);
+    jobs::ConvertJob small = convert_job(m.sphere16, dir / "o256.exr");
+    small.space = NormalSpace::Object;
+    small.mesh = m.sphere_low;
+    small.size = std::pair{256, 256};
+    small.depth = PixelType::Float;
+    convert(small);
+    const Image o = read_image(small.output);
+    Spread sp;
+    for (int y = 0; y < 256; ++y)
+        for (int x = 0; x < 256; ++x) {
+            DVec3 sum(0);
+            bool full = true;
+            for (int j = 0; j < 2; ++j)
+                for (int i = 0; i < 2; ++i) {
+                    const std::size_t t = std::size_t(2 * y + j) * 512 + 2 * x + i;
+                    full = full && m.sphere_covered[t];
+                    const float* e = r.object.pixels.data() + 3 * t;
+                    sum += DVec3(e[0], e[1], e[2]);
+                }
+            if (full) sp.add(angle_deg(raw_rgb(o, std::size_t(y) * 256 + x), sum));
+        }
+    sp.done();
+    std::printf("  512 tangent -> 256 object (frames, then 2x2 means) vs the bake's object field's means: mean %.5f "
+                "max %.5f deg over %lld blocks\n", sp.mean, sp.max, static_cast<long long>(sp.count));
+    EXPECT_LT(sp.max, kMax16.rgb + 1e-4);
+    EXPECT_GT(sp.count, 50000);
+    // Enlarging: resized first, the frames at the output's size: the same as doing the two
+    // steps one after the other.
+    jobs::ConvertJob big = convert_job(m.sphere16, dir / "o1024.exr");
+    big.space = NormalSpace::Object;
+    big.mesh = m.sphere_low;
+    big.size = std::pair{1024, 1024};
+    big.filter = ResampleFilter::Lanczos;
+    big.depth = PixelType::Float;
+    convert(big);
+    jobs::ConvertJob step1 = convert_job(m.sphere16, dir / "t1024.exr");
+    step1.size = std::pair{1024, 1024};
+    step1.filter = ResampleFilter::Lanczos;
+    step1.depth = PixelType::Float;
+    convert(step1);
+    jobs::ConvertJob step2 = convert_job(step1.output, dir / "o1024b.exr");
+    step2.space = NormalSpace::Object;
+    step2.mesh = m.sphere_low;
+    step2.depth = PixelType::Float;
+    convert(step2);
+    const Image e1 = read_image(big.output), e2 = read_image(step2.output);
+    EXPECT_LT(rgb_angles(e1, e2).max, 1e-4);  // float rounding of the intermediate file
+}
+
+// ---- sample types, dithering, two-channel maps -------------------------------------------------
+
+TEST(ConvertFormats, DitherOnlyWhenReducingTheDepthAndNeverOnMasks) {
+    const DemoMaps& m = demo_maps();
+    const Scratch dir;
+    jobs::ConvertJob d = convert_job(m.plane16, dir / "d.png");
+    d.depth = PixelType::UInt8;
+    convert(d);
+    jobs::ConvertJob nd = d;
+    nd.output = dir / "nd.png";
+    nd.no_dither = true;
+    convert(nd);
+    const Image a = read_image(d.output), b = read_image(nd.output), src = read_image(m.plane16);
+    std::size_t differ = 0, on_step = 0, on_step_moved = 0;
+    double worst = 0, bias = 0, rounded_bias = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+        const double v = src.pixels[i] * 255.0, q = std::round(a.pixels[i] * 255.0), r = std::round(b.pixels[i] * 255.0);
+        differ += q != r;
+        worst = std::max(worst, std::abs(q - v));
+        bias += q - v;
+        rounded_bias += r - v;
+        if (std::abs(v - std::round(v)) < 1e-9) {  // e.g. z = 1 of a flat normal
+            ++on_step;
+            on_step_moved += q != std::round(v);
+        }
+    }
+    bias /= double(a.pixels.size());
+    rounded_bias /= double(a.pixels.size());
+    std::printf("  16 -> 8 bits dithered: %zu of %zu values differ from the rounded ones; error at most %.3f step, "
+                "mean %.4f step (rounded: %.4f); %zu values on a step, %zu moved\n",
+                differ, a.pixels.size(), worst, bias, rounded_bias, on_step, on_step_moved);
+    EXPECT_GT(differ, a.pixels.size() / 20);
+    EXPECT_LT(worst, 1.0);
+    EXPECT_LT(std::abs(bias), 0.01);
+    EXPECT_GT(on_step, 1000u);
+    EXPECT_EQ(on_step_moved, 0u);
+    // 8 -> 8: nothing to dither.
+    jobs::ConvertJob same = convert_job(m.plane8, dir / "same.tif");
+    convert(same);
+    EXPECT_EQ(read_image(same.output).pixels, read_image(m.plane8).pixels);
+    EXPECT_EQ(read_image(same.output).attribute("file:pixel_type"), "uint8");
+    // A data map (mask) 16 -> 8 is rounded, not dithered.
+    Image mask(64, 64, 1);
+    for (std::size_t i = 0; i < mask.pixels.size(); ++i) mask.pixels[i] = float(i % 7) / 6;
+    mask.attributes[kMetaKind] = "mask";
+    ImageWriteOptions w;
+    w.pixel_type = PixelType::UInt16;
+    write_image(dir / "mask.png", mask, w);
+    jobs::ConvertJob mk = convert_job(dir / "mask.png", dir / "mask8.png");
+    mk.depth = PixelType::UInt8;
+    convert(mk);
+    const Image m8 = read_image(mk.output), m16 = read_image(dir / "mask.png");
+    for (std::size_t i = 0; i < m8.pixels.size(); ++i)
+        ASSERT_EQ(std::lround(m8.pixels[i] * 255.0), std::lround(m16.pixels[i] * 255.0)) << i;
+    EXPECT_EQ(m8.attribute(kMetaKind), "mask");
+}
+
+TEST(ConvertFormats, TwoChannelXYMapsAndTiledSingleLevels) {
+    const Scratch dir;
+    const Image n = plane_relief_normals(32);
+    Image xy(32, 32, 2);
+    for (std::size_t i = 0; i < std::size_t(32) * 32; ++i)
+        for (int c = 0; c < 2; ++c) xy.pixels[2 * i + c] = 0.5f + 0.5f * n.pixels[3 * i + c];
+    ImageWriteOptions w;
+    w.pixel_type = PixelType::Float;
+    write_image(dir / "xy.exr", xy, w);
+    // As it is (a format change): two channels, and no description relief has no word for.
+    convert(convert_job(dir / "xy.exr", dir / "xy.tif"));
+    const Image kept = read_image(dir / "xy.tif");
+    EXPECT_EQ(kept.channels, 2);
+    EXPECT_EQ(kept.attribute(kMetaKind), "");
+    EXPECT_EQ(kept.pixels, read_image(dir / "xy.exr").pixels);
+    // To rgb: Z reconstructed as sqrt(1 - X^2 - Y^2), with the warning.
+    jobs::ConvertJob rgb = convert_job(dir / "xy.exr", dir / "rgb.exr");
+    rgb.encoding = jobs::MapEncoding::Rgb;
+    rgb.depth = PixelType::Float;
+    const jobs::JobResult r = convert(rgb);
+    ASSERT_FALSE(r.warnings.empty());
+    EXPECT_NE(r.warnings.front().find("read as X, Y with Z = sqrt(1 - X^2 - Y^2)"), std::string::npos);
+    const Image out = read_image(rgb.output);
+    double worst = 0;
+    for (std::size_t i = 0; i < std::size_t(32) * 32; ++i)
+        worst = std::max(worst, angle_deg(raw_rgb(out, i), DVec3(n.pixels[3 * i], n.pixels[3 * i + 1],
+                                                                   n.pixels[3 * i + 2])));
+    EXPECT_LT(worst, 1e-3);
+    // --tile alone: tiled, one level, with the texture attributes.
+    jobs::ConvertJob t = convert_job(dir / "rgb.exr", dir / "tiled.tif");
+    t.tile = 16;
+    convert(t);
+    const ImageFileInfo info = read_image_file_info(t.output);
+    EXPECT_TRUE(info.tiled);
+    EXPECT_EQ(info.mip_levels, 1);
+    EXPECT_EQ(metadata_text(info, "textureformat"), "Plain Texture");
+}
+
 // ---- resizing and MIP levels ------------------------------------------------------------------
 
 namespace {
