@@ -107,18 +107,6 @@ std::string encode_description(const std::map<std::string, std::string>& attribu
     return d;
 }
 
-void decode_description(const std::string& d, Image& image) {
-    if (d.rfind(kDescriptionPrefix, 0) != 0) return;
-    std::size_t pos = std::string(kDescriptionPrefix).size();
-    while (pos < d.size()) {
-        std::size_t end = d.find(';', pos);
-        if (end == std::string::npos) end = d.size();
-        const std::string item = d.substr(pos, end - pos);
-        const std::size_t eq = item.find('=');
-        if (eq != std::string::npos) image.attributes.emplace(item.substr(0, eq), item.substr(eq + 1));
-        pos = end + 1;
-    }
-}
 
 // "YYYY:MM:DD HH:MM:SS" (TIFF/Exif form, UTC) of $SOURCE_DATE_EPOCH, or "" when it is unset
 // or not a whole number of seconds.
@@ -165,6 +153,19 @@ void check_texture_layout(const std::string& path, const OIIO::ImageOutput& out,
 }
 
 }  // namespace
+
+void decode_relief_description(const std::string& d, Image& image) {
+    if (d.rfind(kDescriptionPrefix, 0) != 0) return;
+    std::size_t pos = std::string(kDescriptionPrefix).size();
+    while (pos < d.size()) {
+        std::size_t end = d.find(';', pos);
+        if (end == std::string::npos) end = d.size();
+        const std::string item = d.substr(pos, end - pos);
+        const std::size_t eq = item.find('=');
+        if (eq != std::string::npos) image.attributes.emplace(item.substr(0, eq), item.substr(eq + 1));
+        pos = end + 1;
+    }
+}
 
 PixelType default_pixel_type(const std::string& path) { return storable_types(lower_extension(path)).front(); }
 
@@ -223,7 +224,7 @@ Image read_image(const std::string& path) {
         const std::string name = p.name().string();
         if (name.rfind("relief:", 0) == 0) img.attributes[name] = p.get_string();
     }
-    decode_description(spec.get_string_attribute("ImageDescription"), img);
+    decode_relief_description(spec.get_string_attribute("ImageDescription"), img);
     img.attributes["file:format"] = in->format_name();
     img.attributes["file:pixel_type"] = spec.format.c_str();
     in->close();

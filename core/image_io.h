@@ -70,6 +70,11 @@ constexpr long long kMaxImagePixels = 1LL << 28;
 /// metadata ("relief:*" attributes) is returned in Image::attributes.
 Image read_image(const std::string& path);
 
+/// Adds the relief metadata an ImageDescription mirrors ("relief-metadata key=value;...",
+/// what write_image stores for formats that drop other attributes) to image.attributes;
+/// keys already there stay. Any other description is ignored.
+void decode_relief_description(const std::string& description, Image& image);
+
 /// Writes atomically; throws relief::Error (kind Output) naming the path on failure,
 /// including a missing destination directory. Attributes are stored as file metadata.
 void write_image(const std::string& path, const Image& image, const ImageWriteOptions& options = {});

@@ -160,6 +160,11 @@ ImageFileInfo read_image_file_info(const std::string& path) {
     while (levels < 64 && in->seek_subimage(0, levels)) ++levels;
     info.mip_levels = levels;
     for (const OIIO::ParamValue& p : spec.extra_attribs) info.metadata.push_back(from_param(p));
+    Image relief;
+    for (const MetadataItem& m : info.metadata)
+        if (starts_with(m.name, "relief:") && !m.strings.empty()) relief.attributes[m.name] = m.strings.front();
+    decode_relief_description(spec.get_string_attribute("ImageDescription"), relief);
+    info.relief = std::move(relief.attributes);
     in->close();
     (void)OIIO::geterror();  // seek_subimage past the last level records an error
     return info;

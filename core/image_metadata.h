@@ -5,6 +5,7 @@
 #include "core/image.h"
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ struct ImageFileInfo {
     int mip_levels = 1;                   ///< MIP levels of the first subimage
     bool tiled = false;
     std::vector<MetadataItem> metadata;   ///< every attribute, in header order
+    /// The relief:* attributes, as read_image returns them (also from the ImageDescription
+    /// mirror of formats that drop attributes).
+    std::map<std::string, std::string> relief;
 };
 
 /// Reads the header of the first subimage. Throws relief::Error (Input) naming the file

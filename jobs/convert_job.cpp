@@ -496,16 +496,20 @@ std::vector<std::string> normal_map_options_given(const ConvertJob& o) {
     return v;
 }
 
-MapKind resolve_kind(const ConvertJob& o, const Image& raw) {
-    if (o.from_height) return MapKind::Height;
-    if (o.input_kind != MapKind::Auto) return o.input_kind;
-    if (o.input_encoding == MapEncoding::Cosine) return MapKind::Cosine;
-    const std::string k = raw.attribute(kMetaKind);
-    if (k == "normal") return MapKind::Normal;
-    if (k == kCosineMapKind) return MapKind::Cosine;
-    if (k == "height") return MapKind::Height;
-    if (!k.empty()) return MapKind::Data;
-    return raw.channels == 1 ? MapKind::Data : MapKind::Normal;
+// The input's kind, and why: the options, its relief:kind, its channel count, or the default.
+std::pair<MapKind, std::string> resolve_kind(const ConvertJob& o, const ImageFileInfo& info) {
+    if (o.from_height) return {MapKind::Height, "--from-height"};
+    if (o.input_kind != MapKind::Auto) return {o.input_kind, "--input-kind"};
+    if (o.input_encoding == MapEncoding::Cosine) return {MapKind::Cosine, "--input-encoding cosine"};
+    const auto it = info.relief.find(kMetaKind);
+    const std::string k = it == info.relief.end() ? std::string() : it->second;
+    const std::string why = fmt::format("its relief:kind '{}'", k);
+    if (k == "normal") return {MapKind::Normal, why};
+    if (k == kCosineMapKind) return {MapKind::Cosine, why};
+    if (k == "height") return {MapKind::Height, why};
+    if (!k.empty()) return {MapKind::Data, why};
+    if (info.channels == 1) return {MapKind::Data, "it has one channel"};
+    return {MapKind::Normal, "no relief metadata: other bakers' normal map"};
 }
 
 std::string kind_text(MapKind k, bool from_height) {
@@ -719,21 +723,18 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
         log.info(fmt::format("relief convert: {} has {} MIP levels; its top level is read{}", o.input, info.mip_levels,
                              o.mipmap ? " and the levels are made again from it" : ""));
 
-    Image raw = read_image(o.input);
-    const double t_read = seconds_since(t0);
-    check_stop(ctx);
-    log.progress(0.2);
-
     // ---- what the input is -------------------------------------------------------------------
-    p.kind = resolve_kind(o, raw);
+    std::string kind_reason;
+    std::tie(p.kind, kind_reason) = resolve_kind(o, info);
     const bool normal_kind = p.kind == MapKind::Normal || p.kind == MapKind::Cosine || o.from_height;
     const std::string what = kind_text(p.kind, o.from_height);
     if (!normal_kind) {
         const std::vector<std::string> given = normal_map_options_given(o);
         if (!given.empty())
-            throw Error(fmt::format("{}: {} applies to normal maps; this is a {} (--input-kind {} says otherwise)",
-                                    o.input, join_words(given), what,
-                                    p.kind == MapKind::Height ? "normal, or --from-height," : "normal"),
+            throw Error(fmt::format("{}: {} applies to normal maps; this is a {} ({}){}", o.input,
+                                    join_words(given), what, kind_reason,
+                                    p.kind == MapKind::Height ? "; --from-height makes a normal map of it"
+                                                              : "; --input-kind normal if it is one"),
                         ErrorKind::Usage);
     }
     if (p.kind != MapKind::Color && (!o.from_colorspace.empty() || !o.to_colorspace.empty() || !o.colorconfig.empty()))
@@ -757,6 +758,11 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
         throw Error("--store-variance applies to normal maps", ErrorKind::Usage);
     p.dither = !o.no_dither && is_integer(p.out_type) && p.kind != MapKind::Data &&
                (!in_type || !is_integer(*in_type) || bits_of(*in_type) > bits_of(p.out_type));
+
+    Image raw = read_image(o.input);
+    const double t_read = seconds_since(t0);
+    check_stop(ctx);
+    log.progress(0.2);
 
     // relief:conversion: the options that differ from the defaults (the input is relief:source).
     const std::string options_text = [&] {

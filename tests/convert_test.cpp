@@ -40,6 +40,7 @@ struct DemoMaps {
     Scratch dir;
     std::string plane8, plane16, sphere8, sphere16, sphere_low;
     std::vector<uint8_t> sphere_covered;  // texels whose centre the low poly's UVs cover
+    Image sphere_object;                  // the bake's object-space field (float, unpadded)
 };
 
 const DemoMaps& demo_maps() {
@@ -53,8 +54,9 @@ const DemoMaps& demo_maps() {
         const DemoAsset a = make_demo_asset("bumpy-sphere");
         BakeSettings s;
         s.width = s.height = 512;
-        s.want_object = s.want_coverage = s.want_distance = false;
+        s.want_coverage = s.want_distance = false;
         BakeResult r = bake_from_high(a.low, nullptr, a.high, s);
+        d->sphere_object = r.object;
         const Image& sphere = pad_tangent_fully(r);
         d->sphere8 = d->dir / "sphere8.png";
         d->sphere16 = d->dir / "sphere16.png";
@@ -183,11 +185,6 @@ TEST(ConvertRoundTrip, ObjectSpaceMatchesTheBakesOwn) {
     // same bake: within the 16-bit storage of the tangent map and of the result.
     const DemoMaps& m = demo_maps();
     const Scratch dir;
-    const DemoAsset a = make_demo_asset("bumpy-sphere");
-    BakeSettings s;
-    s.width = s.height = 512;
-    s.want_coverage = s.want_distance = false;
-    const BakeResult r = bake_from_high(a.low, nullptr, a.high, s);
     jobs::ConvertJob j = convert_job(m.sphere16, dir / "o.exr");
     j.space = NormalSpace::Object;
     j.mesh = m.sphere_low;
@@ -197,7 +194,7 @@ TEST(ConvertRoundTrip, ObjectSpaceMatchesTheBakesOwn) {
     Spread sp;
     for (std::size_t i = 0; i < m.sphere_covered.size(); ++i)
         if (m.sphere_covered[i]) {
-            const float* e = r.object.pixels.data() + 3 * i;
+            const float* e = m.sphere_object.pixels.data() + 3 * i;
             sp.add(angle_deg(raw_rgb(o, i), DVec3(e[0], e[1], e[2])));
         }
     sp.done();
@@ -210,11 +207,6 @@ TEST(ConvertRoundTrip, FramesAtTheLargerSizeWhenResizing) {
     const Scratch dir;
     // Shrinking: the frames at the input's 512^2, then the 2 x 2 means, against the bake's own
     // object-space field's 2 x 2 means (blocks its UVs cover entirely).
-    const DemoAsset a = make_demo_asset("bumpy-sphere");
-    BakeSettings s;
-    s.width = s.height = 512;
-    s.want_coverage = s.want_distance = false;
-    const BakeResult r = bake_from_high(a.low, nullptr, a.high, s);
     jobs::ConvertJob small = convert_job(m.sphere16, dir / "o256.exr");
     small.space = NormalSpace::Object;
     small.mesh = m.sphere_low;
@@ -231,7 +223,7 @@ TEST(ConvertRoundTrip, FramesAtTheLargerSizeWhenResizing) {
                 for (int i = 0; i < 2; ++i) {
                     const std::size_t t = std::size_t(2 * y + j) * 512 + 2 * x + i;
                     full = full && m.sphere_covered[t];
-                    const float* e = r.object.pixels.data() + 3 * t;
+                    const float* e = m.sphere_object.pixels.data() + 3 * t;
                     sum += DVec3(e[0], e[1], e[2]);
                 }
             if (full) sp.add(angle_deg(raw_rgb(o, std::size_t(y) * 256 + x), sum));
