@@ -456,23 +456,27 @@ TEST(ConvertResize, To512StaysUnitLengthAndIsTheBlockMeanDirection) {
 }
 
 TEST(ConvertResize, MipChainEveryLevelUnitLengthWithTheBlockMeansLength) {
+    // The 2048^2 map as a half EXR; a 512^2 one as a 16-bit TIFF (TIFF keeps levels as subimages).
     const Scratch dir;
-    const std::vector<std::vector<DVec3>> means = block_mean_pyramid(read_image(big_map()));
+    write_normal_map(dir / "plane512.png", plane_relief_normals(512), PixelType::UInt16);
     for (const char* ext : {".exr", ".tif"}) {
-        jobs::ConvertJob j = convert_job(big_map(), dir / (std::string("mip") + ext));
+        const bool exr = std::string(ext) == ".exr";
+        const std::string in = exr ? big_map() : dir / "plane512.png";
+        const std::vector<std::vector<DVec3>> means = block_mean_pyramid(read_image(in));
+        jobs::ConvertJob j = convert_job(in, dir / (std::string("mip") + ext));
         j.mipmap = true;
         j.store_variance = true;
         convert(j);  // EXR: half (the format's best), TIFF: 16-bit (the input's)
         const ImageFileInfo info = read_image_file_info(j.output);
-        EXPECT_EQ(info.mip_levels, 12);  // 2048 .. 1
+        EXPECT_EQ(info.mip_levels, exr ? 12 : 10);  // 2048 .. 1, 512 .. 1
         EXPECT_TRUE(info.tiled);
         EXPECT_EQ(metadata_text(info, "textureformat"), "Plain Texture");
         EXPECT_EQ(metadata_text(info, "wrapmodes"), "clamp,clamp");
         EXPECT_EQ(metadata_text(info, "fovcot"), "1");
-        const double quant = std::string(ext) == ".exr" ? 1e-3 : 2e-5;  // half / 16-bit channel step
+        const double quant = exr ? 1e-3 : 2e-5;  // half / 16-bit channel step
         for (int k = 0; k < info.mip_levels; ++k) {
             const Image lv = read_image_level(j.output, k);
-            ASSERT_EQ(lv.width, 2048 >> k);
+            ASSERT_EQ(lv.width, (exr ? 2048 : 512) >> k);
             const Lengths l = lengths_of(lv);
             EXPECT_GT(l.min, 1.0 - 1e-3) << ext << " level " << k;
             EXPECT_LT(l.max, 1.0 + 1e-3) << ext << " level " << k;
@@ -486,19 +490,23 @@ TEST(ConvertResize, MipChainEveryLevelUnitLengthWithTheBlockMeansLength) {
 
 TEST(ConvertResize, LanczosMipsAndToksvigFactor) {
     const Scratch dir;
-    jobs::ConvertJob j = convert_job(big_map(), dir / "mip.exr");
+    write_normal_map(dir / "plane512.png", plane_relief_normals(512), PixelType::UInt16);
+    jobs::ConvertJob j = convert_job(dir / "plane512.png", dir / "mip.exr");
     j.mipmap = true;
     j.filter = ResampleFilter::Lanczos;
     j.store_variance = true;
     j.variance = jobs::VarianceForm::Toksvig;
     j.toksvig_exponent = 64;
     j.depth = PixelType::Float;
-    j.size = std::pair{1024, 1024};
+    j.size = std::pair{384, 256};  // and not square: levels 384x256 .. 1x1
     convert(j);
     const ImageFileInfo info = read_image_file_info(j.output);
-    ASSERT_EQ(info.mip_levels, 11);
+    ASSERT_EQ(info.mip_levels, 9);
+    EXPECT_EQ(metadata_text(info, "fovcot"), "1.5");
     for (int k = 0; k < info.mip_levels; ++k) {
         const Image lv = read_image_level(j.output, k);
+        EXPECT_EQ(lv.width, std::max(1, 384 >> k));
+        EXPECT_EQ(lv.height, std::max(1, 256 >> k));
         const Lengths l = lengths_of(lv);
         EXPECT_GT(l.min, 1.0 - 1e-3) << "level " << k;
         EXPECT_LT(l.max, 1.0 + 1e-3) << "level " << k;
