@@ -3,9 +3,7 @@
 
 #include "cli/commands.h"
 #include "cli/job_options.h"
-#include "cli/terminal_observer.h"
 #include "jobs/bake_job.h"
-#include "jobs/job_key.h"
 
 namespace relief::cli {
 
@@ -17,18 +15,8 @@ Action setup_bake(CLI::App& app, const GlobalOptions& g) {
     auto options = bind_job_options(cmd, jobs::bake_job_options());
     return [cmd, options, &g]() -> int {
         if (!*cmd) return -1;
-        jobs::BakeJob job;
-        options->apply(job);
-        TerminalObserver observer(g, "baking");
-        jobs::JobContext ctx;
-        ctx.observer = &observer;
-        ctx.threads = g.threads;
-        ctx.stop = g.stop;
-        jobs::validate(job);
-        ctx.job_key = jobs::job_key(job);
-        const jobs::JobResult r = jobs::run(job, ctx);
-        observer.finish();
-        log_info(g, r.summary);
+        const jobs::JobResult r = run_job_from_command_line(
+            g, *options, "baking", [](const jobs::BakeJob& job, const jobs::JobContext& ctx) { return jobs::run(job, ctx); });
         for (const auto& p : r.outputs) log_info(g, "  wrote " + p);
         return kExitOk;
     };

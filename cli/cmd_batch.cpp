@@ -37,8 +37,8 @@ std::string clock_text(double s) {
 // finished job, with --json one JSON object per event.
 class BatchProgress : public jobs::BatchObserver {
 public:
-    BatchProgress(const GlobalOptions& g, bool json)
-        : m_g(g), m_json(json), m_tty(!g.quiet && !json && ::isatty(::fileno(stderr))),
+    BatchProgress(const GlobalOptions& g, bool json, bool dry_run)
+        : m_g(g), m_json(json), m_dry_run(dry_run), m_tty(!g.quiet && !json && ::isatty(::fileno(stderr))),
           m_t0(std::chrono::steady_clock::now()) {}
     ~BatchProgress() override { clear(); }
 
@@ -86,7 +86,7 @@ public:
         clear();
         if (job.status == jobs::JobStatus::Failed) {
             log_error(fmt::format("{} failed: {}", job.id, job.reason));
-        } else if (!m_tty && !m_g.quiet) {
+        } else if (!m_tty && !m_g.quiet && !m_dry_run) {  // a dry run's summary lists every job
             std::fprintf(stderr, "relief batch: [%d/%d] %s %s (%.2f s)\n", done, total,
                          std::string(jobs::to_string(job.status)).c_str(), job.id.c_str(), job.seconds);
         }
@@ -118,7 +118,7 @@ private:
     }
 
     const GlobalOptions& m_g;
-    bool m_json, m_tty;
+    bool m_json, m_dry_run, m_tty;
     bool m_shown = false;
     std::chrono::steady_clock::time_point m_t0;
     std::map<std::string, double> m_running;
@@ -167,7 +167,7 @@ int run_batch_command(const GlobalOptions& g, const BatchCommandOptions& o) {
         bo.dry_run = o.dry_run;
         if (!o.shard.empty()) std::tie(bo.shard_index, bo.shard_count) = jobs::parse_shard(o.shard);
         bo.stop = g.stop;
-        BatchProgress progress(g, o.json);
+        BatchProgress progress(g, o.json, o.dry_run);
         bo.observer = &progress;
         report = jobs::run_batch(m, bo);
         progress.clear();

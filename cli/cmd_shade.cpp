@@ -3,8 +3,6 @@
 
 #include "cli/commands.h"
 #include "cli/job_options.h"
-#include "cli/terminal_observer.h"
-#include "jobs/job_key.h"
 #include "jobs/shade_job.h"
 
 #include <cstdio>
@@ -19,19 +17,11 @@ Action setup_shade(CLI::App& app, const GlobalOptions& g) {
     auto options = bind_job_options(cmd, jobs::shade_job_options());
     return [cmd, options, &g]() -> int {
         if (!*cmd) return -1;
-        jobs::ShadeJob job;
-        options->apply(job);
-        TerminalObserver observer(g, "shading");
-        jobs::JobContext ctx;
-        ctx.observer = &observer;
-        ctx.threads = g.threads;
-        ctx.stop = g.stop;
-        jobs::validate(job);
-        ctx.job_key = jobs::job_key(job);
-        std::string details;
-        const jobs::JobResult r = jobs::run(job, ctx, &details);
-        observer.finish();
-        log_info(g, r.summary);
+        std::string details;  // --stats: counters and timings, a result: stdout
+        (void)run_job_from_command_line(g, *options, "shading",
+                                        [&details](const jobs::ShadeJob& job, const jobs::JobContext& ctx) {
+                                            return jobs::run(job, ctx, &details);
+                                        });
         if (!details.empty()) std::fputs(details.c_str(), stdout);
         return kExitOk;
     };

@@ -3,6 +3,9 @@
 // --name (or a positional), the raw text is kept as typed, and after parsing each given
 // value goes through the table's own set(), so the command line validates exactly as a
 // batch manifest does.
+#include "cli/commands.h"
+#include "cli/terminal_observer.h"
+#include "jobs/job_key.h"
 #include "jobs/options.h"
 
 #include <CLI/CLI.hpp>
@@ -81,6 +84,27 @@ private:
     const jobs::OptionTable<Job>& m_table;
     std::vector<CLI::Option*> m_cli;
 };
+
+/// The job the command line describes, run with a terminal observer (progress bar labelled
+/// `label`, info and warnings on stderr); its summary is printed and its result returned.
+/// `run(job, ctx)` runs it (jobs::run, or a kind's variant of it).
+template <class Job, class Run>
+jobs::JobResult run_job_from_command_line(const GlobalOptions& g, const JobOptionBinding<Job>& options,
+                                          const char* label, Run run) {
+    Job job;
+    options.apply(job);
+    jobs::validate(job);
+    TerminalObserver observer(g, label);
+    jobs::JobContext ctx;
+    ctx.observer = &observer;
+    ctx.threads = g.threads;
+    ctx.stop = g.stop;
+    ctx.job_key = jobs::job_key(job);
+    jobs::JobResult r = run(job, ctx);
+    observer.finish();
+    log_info(g, r.summary);
+    return r;
+}
 
 template <class Job>
 std::shared_ptr<JobOptionBinding<Job>> bind_job_options(CLI::App* cmd, const jobs::OptionTable<Job>& table) {

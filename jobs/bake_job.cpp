@@ -52,18 +52,9 @@ OptionTable<BakeJob> make_bake_options() {
                          PathRole::Input));
     add(string_option<J>("output", &J::output, "Output normal map; its extension picks the format", PathRole::Output))
         .alias = "-o";
-    {
-        Option<J> o;
-        o.name = "size";
-        o.type = OptionType::String;
-        o.help = fmt::format("Map size W or WxH in texels, 1..{} (default 1024; a height map: its own size)",
-                             kMaxBakeSide);
-        o.set = [](J& j, const std::string& v) { j.size = parse_size_value("size", v, kMaxBakeSide); };
-        o.get = [](const J& j) {
-            return j.size ? fmt::format("{}x{}", j.size->first, j.size->second) : std::string();
-        };
-        add(std::move(o));
-    }
+    add(size_option<J>("size", &J::size, kMaxBakeSide,
+                       fmt::format("Map size W or WxH in texels, 1..{} (default 1024; a height map: its own size)",
+                                   kMaxBakeSide)));
     {
         Option<J> o;
         o.name = "maps";

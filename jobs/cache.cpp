@@ -11,9 +11,8 @@ namespace relief::jobs {
 
 struct JobCache::Entry {
     std::string key;
-    std::shared_future<std::shared_ptr<const CachedMesh>> mesh;
-    std::shared_future<std::shared_ptr<const EmbreeScene>> scene;
-    int64_t bytes = 0;  // 0 until loaded
+    std::shared_future<std::shared_ptr<const void>> value;
+    int64_t bytes = 0;  // 0 until made
 };
 
 namespace {
@@ -61,29 +60,29 @@ std::shared_ptr<JobCache::Entry> JobCache::entry_for(const std::string& key, boo
     return e;
 }
 
-std::shared_ptr<const CachedMesh> JobCache::mesh(const std::string& path, const MeshLoadOptions& options) {
-    std::promise<std::shared_ptr<const CachedMesh>> promise;
+template <class T, class Make, class Bytes>
+std::shared_ptr<const T> JobCache::get_or_make(const std::string& key, int64_t& hits, int64_t& makes, Make make,
+                                               Bytes bytes) {
+    std::promise<std::shared_ptr<const void>> promise;
     std::shared_ptr<Entry> e;
     {
         std::unique_lock lock(m_mutex);
         bool created = false;
-        e = entry_for(mesh_key(path, options), created);
+        e = entry_for(key, created);
         if (!created) {
-            ++m_stats.mesh_hits;
-            auto f = e->mesh;
-            lock.unlock();  // wait for the loading thread without blocking other keys
-            return f.get();
+            ++hits;
+            auto f = e->value;
+            lock.unlock();  // wait for the making thread without blocking other keys
+            return std::static_pointer_cast<const T>(f.get());
         }
-        ++m_stats.mesh_loads;
-        e->mesh = promise.get_future().share();
+        ++makes;
+        e->value = promise.get_future().share();
     }
     try {
-        auto m = std::make_shared<CachedMesh>();
-        m->mesh = load_mesh(path, options, &m->report);
-        std::shared_ptr<const CachedMesh> v = std::move(m);
+        std::shared_ptr<const T> v = make();
         promise.set_value(v);
         std::lock_guard lock(m_mutex);
-        e->bytes = mesh_bytes(v->mesh);
+        e->bytes = bytes(*v);
         trim_locked();
         return v;
     } catch (...) {
@@ -95,61 +94,40 @@ std::shared_ptr<const CachedMesh> JobCache::mesh(const std::string& path, const 
     }
 }
 
+std::shared_ptr<const CachedMesh> JobCache::mesh(const std::string& path, const MeshLoadOptions& options) {
+    return get_or_make<CachedMesh>(
+        mesh_key(path, options), m_stats.mesh_hits, m_stats.mesh_loads,
+        [&] {
+            auto m = std::make_shared<CachedMesh>();
+            m->mesh = load_mesh(path, options, &m->report);
+            return std::shared_ptr<const CachedMesh>(std::move(m));
+        },
+        [](const CachedMesh& m) { return mesh_bytes(m.mesh); });
+}
+
 std::shared_ptr<const EmbreeScene> JobCache::scene(const std::string& path, const MeshLoadOptions& options,
                                                    const std::shared_ptr<const CachedMesh>& mesh,
                                                    const SceneOptions& so) {
     const std::string key = fmt::format("scene|{}|q{}|r{}", mesh_key(path, options), int(so.quality), int(so.robust));
-    std::promise<std::shared_ptr<const EmbreeScene>> promise;
-    std::shared_ptr<Entry> e;
-    {
-        std::unique_lock lock(m_mutex);
-        bool created = false;
-        e = entry_for(key, created);
-        if (!created) {
-            ++m_stats.scene_hits;
-            auto f = e->scene;
-            lock.unlock();
-            return f.get();
-        }
-        ++m_stats.scene_builds;
-        e->scene = promise.get_future().share();
-    }
-    try {
-        std::shared_ptr<const EmbreeScene> v = std::make_shared<const EmbreeScene>(mesh->mesh, so);
-        promise.set_value(v);
-        std::lock_guard lock(m_mutex);
-        // Embree's BVH and its copy of the vertices: about 100 bytes per triangle (measured
-        // order of magnitude for the medium builder).
-        e->bytes = int64_t(mesh->mesh.triangle_count()) * 100;
-        trim_locked();
-        return v;
-    } catch (...) {
-        promise.set_exception(std::current_exception());
-        std::lock_guard lock(m_mutex);
-        std::erase(m_entries, e);
-        throw;
-    }
+    // Embree's BVH and its copy of the vertices: about 100 bytes per triangle (order of
+    // magnitude for the medium builder).
+    const int64_t bytes = int64_t(mesh->mesh.triangle_count()) * 100;
+    return get_or_make<EmbreeScene>(
+        key, m_stats.scene_hits, m_stats.scene_builds,
+        [&] { return std::make_shared<const EmbreeScene>(mesh->mesh, so); },
+        [bytes](const EmbreeScene&) { return bytes; });
 }
 
 void JobCache::trim_locked() {
     int64_t unused = 0;
     auto held_only_here = [](const Entry& e) {
         using namespace std::chrono_literals;
-        if (e.mesh.valid() && e.mesh.wait_for(0s) == std::future_status::ready) {
-            try {
-                return e.mesh.get().use_count() == 1;
-            } catch (...) {
-                return true;
-            }
+        if (!e.value.valid() || e.value.wait_for(0s) != std::future_status::ready) return false;  // still making
+        try {
+            return e.value.get().use_count() == 1;
+        } catch (...) {
+            return true;
         }
-        if (e.scene.valid() && e.scene.wait_for(0s) == std::future_status::ready) {
-            try {
-                return e.scene.get().use_count() == 1;
-            } catch (...) {
-                return true;
-            }
-        }
-        return false;  // still loading
     };
     for (const auto& e : m_entries)
         if (held_only_here(*e)) unused += e->bytes;

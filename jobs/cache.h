@@ -51,6 +51,9 @@ public:
 private:
     struct Entry;
     std::shared_ptr<Entry> entry_for(const std::string& key, bool& created);
+    /// The entry's value, made by `make` (once; others wait) and sized by `bytes`.
+    template <class T, class Make, class Bytes>
+    std::shared_ptr<const T> get_or_make(const std::string& key, int64_t& hits, int64_t& makes, Make make, Bytes bytes);
     void trim_locked();
 
     mutable std::mutex m_mutex;

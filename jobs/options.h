@@ -191,6 +191,39 @@ Option<Job> number_option(std::string name, Real Job::*field, double lo, double 
     return o;
 }
 
+/// A size "N" or "WxH" that may be absent (std::nullopt: the job derives it).
+template <class Job>
+Option<Job> size_option(std::string name, std::optional<std::pair<int, int>> Job::*field, int max_side,
+                        std::string help) {
+    Option<Job> o;
+    o.name = name;
+    o.type = OptionType::String;
+    o.help = std::move(help);
+    o.set = [name, field, max_side](Job& job, const std::string& text) {
+        job.*field = parse_size_value(name, text, max_side);
+    };
+    o.get = [field](const Job& job) {
+        const auto& s = job.*field;
+        return s ? fmt::format("{}x{}", s->first, s->second) : std::string();
+    };
+    return o;
+}
+
+/// An integer that may be absent.
+template <class Job>
+Option<Job> optional_integer_option(std::string name, std::optional<int> Job::*field, long long lo, long long hi,
+                                    std::string help) {
+    Option<Job> o;
+    o.name = name;
+    o.type = OptionType::Integer;
+    o.help = std::move(help);
+    o.set = [name, field, lo, hi](Job& job, const std::string& text) {
+        job.*field = static_cast<int>(parse_integer_value(name, text, lo, hi));
+    };
+    o.get = [field](const Job& job) { return job.*field ? std::to_string(*(job.*field)) : std::string(); };
+    return o;
+}
+
 /// A number that may be absent (std::nullopt: the job derives it).
 template <class Job>
 Option<Job> optional_number_option(std::string name, std::optional<double> Job::*field, double lo, double hi,

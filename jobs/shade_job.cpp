@@ -87,26 +87,11 @@ OptionTable<J> make_shade_options() {
                          PathRole::Output))
         .alias = "-o";
     add(string_option<J>("exr", &J::linear_output, "Also write the scene-linear image here (.exr)", PathRole::Output));
-    {
-        Option<J> o;
-        o.name = "size";
-        o.type = OptionType::String;
-        o.help = "Output size in pixels: N or WxH, 1..16384 (texture preview: the map's size)";
-        o.set = [](J& j, const std::string& v) { j.size = parse_size_value("size", v, 16384); };
-        o.get = [](const J& j) {
-            return j.size ? fmt::format("{}x{}", j.size->first, j.size->second) : std::string();
-        };
-        add(std::move(o));
-    }
-    {
-        Option<J> o;
-        o.name = "ss";
-        o.type = OptionType::Integer;
-        o.help = "Supersampling: samples per pixel along each axis, 1..16 (default 4; 1 for the texture preview)";
-        o.set = [](J& j, const std::string& v) { j.supersampling = int(parse_integer_value("ss", v, 1, 16)); };
-        o.get = [](const J& j) { return j.supersampling ? std::to_string(*j.supersampling) : std::string(); };
-        add(std::move(o));
-    }
+    add(size_option<J>("size", &J::size, 16384,
+                       "Output size in pixels: N or WxH, 1..16384 (default 1024; texture preview: the map's size)"));
+    add(optional_integer_option<J>("ss", &J::supersampling, 1, 16,
+                                   "Supersampling: samples per pixel along each axis, 1..16 (default 4; 1 for "
+                                   "the texture preview)"));
     add(checked_text("camera", &J::camera, [](const std::string& v) { (void)parse_camera_spec(v); },
                      "eye=x,y,z:target=x,y,z:up=x,y,z:fov=deg:azimuth=deg:elevation=deg:margin=f (default: frame "
                      "the mesh bounds)"));
