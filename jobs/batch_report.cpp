@@ -65,6 +65,8 @@ std::string report_json(const BatchReport& r) {
                   {"mesh_hits", r.cache.mesh_hits},
                   {"scene_builds", r.cache.scene_builds},
                   {"scene_hits", r.cache.scene_hits},
+                  {"colour_loads", r.cache.colour_loads},
+                  {"colour_hits", r.cache.colour_hits},
                   {"evictions", r.cache.evictions}};
     j["notes"] = r.notes;
     json jobs = json::array();
@@ -136,6 +138,8 @@ BatchReport merge_reports(const std::vector<std::string>& paths) {
             merged.cache.scene_builds += c.at("scene_builds").get<int64_t>();
             merged.cache.scene_hits += c.at("scene_hits").get<int64_t>();
             merged.cache.evictions += c.at("evictions").get<int64_t>();
+            merged.cache.colour_loads += c.value("colour_loads", int64_t(0));
+            merged.cache.colour_hits += c.value("colour_hits", int64_t(0));
             for (const json& e : j.at("jobs")) {
                 JobOutcome o;
                 o.id = e.at("id").get<std::string>();

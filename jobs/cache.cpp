@@ -28,8 +28,10 @@ std::string file_identity(const std::string& path) {
                        static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec);
 }
 
+// require_uvs only checks (a load that passes it gives the same mesh as one without it), so
+// it is not part of the key: mesh() checks it against what the loader reported.
 std::string mesh_key(const std::string& path, const MeshLoadOptions& o) {
-    return fmt::format("mesh|{}|uv{}|n{}", file_identity(path), int(o.require_uvs), int(o.compute_missing_normals));
+    return fmt::format("mesh|{}|n{}", file_identity(path), int(o.compute_missing_normals));
 }
 
 int64_t mesh_bytes(const Mesh& m) {
@@ -95,7 +97,7 @@ std::shared_ptr<const T> JobCache::get_or_make(const std::string& key, int64_t& 
 }
 
 std::shared_ptr<const CachedMesh> JobCache::mesh(const std::string& path, const MeshLoadOptions& options) {
-    return get_or_make<CachedMesh>(
+    std::shared_ptr<const CachedMesh> m = get_or_make<CachedMesh>(
         mesh_key(path, options), m_stats.mesh_hits, m_stats.mesh_loads,
         [&] {
             auto m = std::make_shared<CachedMesh>();
@@ -103,6 +105,14 @@ std::shared_ptr<const CachedMesh> JobCache::mesh(const std::string& path, const 
             return std::shared_ptr<const CachedMesh>(std::move(m));
         },
         [](const CachedMesh& m) { return mesh_bytes(m.mesh); });
+    if (options.require_uvs && (!m->mesh.has_uvs() || m->report.faces_without_uvs > 0)) {
+        // Loaded for a job that did not need UVs: load again to get the reader's own error
+        // (it names the first face without them).
+        CachedMesh again;
+        again.mesh = load_mesh(path, options, &again.report);
+        return std::make_shared<const CachedMesh>(std::move(again));
+    }
+    return m;
 }
 
 std::shared_ptr<const EmbreeScene> JobCache::scene(const std::string& path, const MeshLoadOptions& options,
@@ -116,6 +126,16 @@ std::shared_ptr<const EmbreeScene> JobCache::scene(const std::string& path, cons
         key, m_stats.scene_hits, m_stats.scene_builds,
         [&] { return std::make_shared<const EmbreeScene>(mesh->mesh, so); },
         [bytes](const EmbreeScene&) { return bytes; });
+}
+
+std::shared_ptr<const ColourConfig> JobCache::colour_config(const ColourOptions& options) {
+    const std::string id = colour_config_identity(options);
+    const std::size_t eq = id.find('=');
+    const std::string file = id.rfind("file:", 0) == 0 ? id.substr(5) : eq != std::string::npos ? id.substr(eq + 1) : "";
+    const std::string key = "colour|" + id + "|" + (file.empty() ? std::string() : file_identity(file));
+    return get_or_make<ColourConfig>(
+        key, m_stats.colour_hits, m_stats.colour_loads, [&] { return load_colour_config(options); },
+        [](const ColourConfig&) { return int64_t(1) << 16; });
 }
 
 void JobCache::trim_locked() {

@@ -7,6 +7,7 @@
 #include "bake/embree_scene.h"
 #include "mesh/load.h"
 #include "mesh/mesh.h"
+#include "shade/colour.h"
 
 #include <cstdint>
 #include <memory>
@@ -19,6 +20,7 @@ namespace relief::jobs {
 struct CacheStats {
     int64_t mesh_loads = 0, mesh_hits = 0;
     int64_t scene_builds = 0, scene_hits = 0;
+    int64_t colour_loads = 0, colour_hits = 0;
     int64_t evictions = 0;
 };
 
@@ -45,6 +47,9 @@ public:
     std::shared_ptr<const EmbreeScene> scene(const std::string& path, const MeshLoadOptions& options,
                                              const std::shared_ptr<const CachedMesh>& mesh,
                                              const SceneOptions& scene_options);
+
+    /// The OpenColorIO config `options` names, loaded once per config file version.
+    std::shared_ptr<const ColourConfig> colour_config(const ColourOptions& options);
 
     CacheStats stats() const;
 

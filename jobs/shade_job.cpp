@@ -241,6 +241,7 @@ JobResult run(const ShadeJob& o, const JobContext& ctx, std::string* details) {
     wo.alpha = o.alpha;
     wo.bits = o.bits;
     wo.job_key = ctx.job_key;
+    if (ctx.cache) wo.colour.loaded = ctx.cache->colour_config(wo.colour);
     MapReport report;
     const TextureWrap wrap = st.wrap;
     const NormalMapOverrides ov = overrides_from(o);

@@ -39,6 +39,16 @@ OCIO::ConstConfigRcPtr builtin_config() {
     return cfg;
 }
 
+}  // namespace
+
+class ColourConfig {
+public:
+    OCIO::ConstConfigRcPtr config;
+    std::string source;
+};
+
+namespace {
+
 struct Resolved {
     OCIO::ConstConfigRcPtr config;
     std::string source;  // where the config came from
@@ -47,17 +57,10 @@ struct Resolved {
 
 Resolved resolve(const ColourOptions& o) {
     Resolved r;
+    const std::shared_ptr<const ColourConfig> loaded = o.loaded ? o.loaded : load_colour_config(o);
+    r.config = loaded->config;
+    r.source = loaded->source;
     try {
-        if (!o.config_path.empty()) {
-            r.config = OCIO::Config::CreateFromFile(o.config_path.c_str());
-            r.source = o.config_path;
-        } else if (const char* env = std::getenv("OCIO"); env && *env) {
-            r.config = OCIO::Config::CreateFromFile(env);
-            r.source = std::string("$OCIO=") + env;
-        } else {
-            r.config = builtin_config();
-            r.source = "built-in sRGB";
-        }
         r.input = o.input_space.empty() ? std::string(r.config->getColorSpace(OCIO::ROLE_SCENE_LINEAR)
                                                           ? r.config->getColorSpace(OCIO::ROLE_SCENE_LINEAR)->getName()
                                                           : "")
@@ -72,6 +75,33 @@ Resolved resolve(const ColourOptions& o) {
 }
 
 }  // namespace
+
+std::string colour_config_identity(const ColourOptions& o) {
+    if (!o.config_path.empty()) return "file:" + o.config_path;
+    if (const char* env = std::getenv("OCIO"); env && *env) return std::string("$OCIO=") + env;
+    return "built-in";
+}
+
+std::shared_ptr<const ColourConfig> load_colour_config(const ColourOptions& o) {
+    auto c = std::make_shared<ColourConfig>();
+    try {
+        if (!o.config_path.empty()) {
+            c->source = o.config_path;
+            c->config = OCIO::Config::CreateFromFile(o.config_path.c_str());
+        } else if (const char* env = std::getenv("OCIO"); env && *env) {
+            c->source = std::string("$OCIO=") + env;
+            c->config = OCIO::Config::CreateFromFile(env);
+        } else {
+            c->source = "built-in sRGB";
+            c->config = builtin_config();
+        }
+    } catch (const OCIO::Exception& e) {
+        throw Error(fmt::format("colour config {}: {}", c->source, e.what()));
+    }
+    return c;
+}
+
+std::string colour_config_source(const ColourConfig& config) { return config.source; }
 
 std::string describe_display_transform(const ColourOptions& options) {
     const Resolved r = resolve(options);

@@ -14,6 +14,10 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
+#include <csignal>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -348,7 +352,7 @@ TEST(Batch, SecondRunSkipsAndOnlyChangedJobsRunAgain) {
     EXPECT_EQ(fs::last_write_time(dir / "out/m00_n.png"), before);
 }
 
-TEST(Batch, HighPolyAndItsBvhAreLoadedOncePerBatch) {
+TEST(Batch, HighPolyItsBvhAndTheColourConfigAreLoadedOncePerBatch) {
     BatchDir dir;
     Mesh high = make_cube_sphere(12);
     displace_onto(high, BumpySphere(0.03, 7.0));
@@ -358,14 +362,18 @@ TEST(Batch, HighPolyAndItsBvhAreLoadedOncePerBatch) {
         write_obj(dir / fmt::format("low{}.obj", i), make_uv_sphere(8 + 2 * i, 6));
         jobs.push_back({{"kind", "bake"}, {"low", fmt::format("low{}.obj", i)}, {"high", "high.ply"},
                         {"output", fmt::format("o{}.png", i)}, {"size", "32"}});
+        jobs.push_back({{"kind", "shade"}, {"mesh", fmt::format("low{}.obj", i)}, {"normal-map", fmt::format("o{}.png", i)},
+                        {"output", fmt::format("p{}.png", i)}, {"size", "24"}, {"ss", 1}});
     }
     write_file(dir / "m.json", nlohmann::json{{"jobs", jobs}}.dump());
     BatchOptions o;
     o.threads = 2;
     const BatchReport r = run_batch(load_manifest(dir / "m.json"), o);
-    ASSERT_EQ(r.count(JobStatus::Done), 4) << report_summary(r);
+    ASSERT_EQ(r.count(JobStatus::Done), 8) << report_summary(r);
     EXPECT_EQ(r.cache.mesh_loads, 5);   // four lows, one high
-    EXPECT_EQ(r.cache.mesh_hits, 3);    // the high, three more times
+    EXPECT_EQ(r.cache.mesh_hits, 3 + 4);  // the high three more times, each low again for its preview
+    EXPECT_EQ(r.cache.colour_loads, 1);   // one OpenColorIO config for the four previews
+    EXPECT_EQ(r.cache.colour_hits, 3);
     EXPECT_EQ(r.cache.scene_builds, 1);
     EXPECT_EQ(r.cache.scene_hits, 3);
 }
@@ -453,4 +461,80 @@ TEST(Batch, CommandLineExampleDescribeAndUsage) {
     EXPECT_NE(text.find("nope.json: no such file"), std::string::npos) << text;
     std::tie(rc, text) = tests::run_relief("batch '" + (dir / "m.json") + "' --shard 9/4");
     EXPECT_EQ(rc, 2) << text;
+}
+
+namespace {
+
+// Starts `relief -j 1 batch m.json` in `dir` as a child process; returns its pid.
+pid_t spawn_batch(const fs::path& dir) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        if (::chdir(dir.c_str()) != 0) ::_exit(127);
+        const int null = ::open("/dev/null", O_WRONLY);
+        ::dup2(null, 1);
+        ::dup2(null, 2);
+        ::execl(RELIEF_BINARY, RELIEF_BINARY, "-q", "-j", "1", "batch", "m.json", static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    return pid;
+}
+
+std::map<std::string, std::string> files_under(const fs::path& root) {
+    std::map<std::string, std::string> out;
+    for (const auto& e : fs::recursive_directory_iterator(root))
+        if (e.is_regular_file()) out[fs::relative(e.path(), root).string()] = read_file(e.path().string());
+    return out;
+}
+
+}  // namespace
+
+// kill -9 and Ctrl-C in the middle of a batch, then a second run: the same files, byte for
+// byte, as a run that was never interrupted, and no temporary left anywhere.
+TEST(BatchInterrupt, DISABLED_KilledOrInterruptedThenRerunGivesTheUninterruptedFiles) {
+    BatchDir dir;
+    const fs::path ref = dir.path / "ref", work = dir.path / "work";
+    fs::create_directories(ref / "in");
+    ImageWriteOptions w;
+    w.pixel_type = PixelType::UInt16;
+    for (int i = 0; i < 16; ++i) write_image((ref / fmt::format("in/h{:02}.png", i)).string(), random_heights(256, 256, i), w);
+    write_file((ref / "m.json").string(), R"({"jobs": [{"kind": "bake", "foreach": "in/*.png", "height": "{path}",
+        "output": "out/{stem}_n.png", "maps": "normal,cosine", "size": "512"}]})");
+    fs::copy(ref, work, fs::copy_options::recursive);
+    auto [rc, text] = tests::run_command("cd '" + ref.string() + "' && " + tests::relief_exe() + " -q batch m.json");
+    ASSERT_EQ(rc, 0) << text;
+    const auto expected = files_under(ref / "out");
+    ASSERT_EQ(expected.size(), 32u);
+
+    for (const int sig : {SIGKILL, SIGINT, SIGTERM}) {
+        fs::remove_all(work / "out");
+        const pid_t pid = spawn_batch(work);
+        ASSERT_GT(pid, 0);
+        // Stop it once a few jobs are done (it has many more to go).
+        for (int t = 0; t < 400; ++t) {
+            std::error_code ec;
+            int n = 0;
+            if (fs::exists(work / "out", ec))
+                for (const auto& e : fs::directory_iterator(work / "out", ec)) n += e.path().extension() == ".png";
+            if (n >= 4) break;
+            ::usleep(25000);
+        }
+        ASSERT_EQ(::kill(pid, sig), 0);
+        int status = 0;
+        ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+        if (sig == SIGKILL) {
+            EXPECT_TRUE(WIFSIGNALED(status));
+        } else {
+            ASSERT_TRUE(WIFEXITED(status)) << "signal " << sig;
+            EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
+            EXPECT_TRUE(temporaries_under(work).empty()) << "after signal " << sig << ": " << temporaries_under(work)[0];
+        }
+        const auto partial = files_under(work / "out");
+        EXPECT_LT(partial.size(), expected.size()) << "the batch finished before signal " << sig;
+        std::tie(rc, text) = tests::run_command("cd '" + work.string() + "' && " + tests::relief_exe() + " -q batch m.json");
+        ASSERT_EQ(rc, 0) << text;
+        EXPECT_TRUE(temporaries_under(work).empty()) << "after the rerun following signal " << sig;
+        const auto got = files_under(work / "out");
+        EXPECT_EQ(got.size(), expected.size());
+        for (const auto& [name, bytes] : expected) EXPECT_TRUE(got.count(name) && got.at(name) == bytes) << name;
+    }
 }
