@@ -292,6 +292,12 @@ BatchReport run_batch(const Manifest& m, const BatchOptions& o) {
             if (waiting[s] == 0) group.run([&run_one, s] { run_one(s); });
         group.wait();
     });
+    // Jobs still waiting read each other's outputs in a circle: none can go first.
+    for (int s = 0; s < n; ++s)
+        if (waiting[s] > 0) {
+            report.jobs[s].status = JobStatus::NotRun;
+            report.jobs[s].reason = "its inputs and outputs form a cycle with other jobs of the manifest";
+        }
     report.cache = cache.stats();
     report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return report;

@@ -352,6 +352,22 @@ TEST(Batch, SecondRunSkipsAndOnlyChangedJobsRunAgain) {
     EXPECT_EQ(fs::last_write_time(dir / "out/m00_n.png"), before);
 }
 
+TEST(Batch, JobsThatReadEachOthersOutputsInACircleAreReportedNotRun) {
+    BatchDir dir;
+    ImageWriteOptions w;
+    write_image(dir / "h.png", random_heights(16, 16, 3), w);
+    write_file(dir / "m.json", R"({"jobs": [
+        {"kind": "shade", "normal-map": "b.png", "output": "a.png"},
+        {"kind": "shade", "normal-map": "a.png", "output": "b.png"},
+        {"kind": "bake", "height": "h.png", "output": "n.png"}]})");
+    const BatchReport r = run_batch(load_manifest(dir / "m.json"), BatchOptions{});
+    ASSERT_EQ(r.jobs.size(), 3u);
+    EXPECT_EQ(r.jobs[0].status, JobStatus::NotRun);
+    EXPECT_NE(r.jobs[0].reason.find("cycle"), std::string::npos) << r.jobs[0].reason;
+    EXPECT_EQ(r.jobs[1].status, JobStatus::NotRun);
+    EXPECT_EQ(r.jobs[2].status, JobStatus::Done);  // the others still run
+}
+
 TEST(Batch, HighPolyItsBvhAndTheColourConfigAreLoadedOncePerBatch) {
     BatchDir dir;
     Mesh high = make_cube_sphere(12);
