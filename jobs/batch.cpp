@@ -254,7 +254,10 @@ BatchReport run_batch(const Manifest& m, const BatchOptions& o) {
                 ctx.stop = o.stop;
                 ctx.job_key = out.key;
                 try {
-                    out.result = run(bj.job, ctx);
+                    // Isolated: while this job waits inside one of its own parallel loops, its
+                    // thread must not pick up another job of the batch, which might wait for
+                    // a cache entry this very job is still making (a deadlock).
+                    tbb::this_task_arena::isolate([&] { out.result = run(bj.job, ctx); });
                     out.status = JobStatus::Done;
                     out.reason = why;
                 } catch (const Error& e) {
