@@ -7,6 +7,7 @@
 #include "bake/embree_scene.h"
 #include "mesh/load.h"
 #include "mesh/mesh.h"
+#include "shade/colour.h"
 
 #include <cstdint>
 #include <memory>
@@ -19,6 +20,7 @@ namespace relief::jobs {
 struct CacheStats {
     int64_t mesh_loads = 0, mesh_hits = 0;
     int64_t scene_builds = 0, scene_hits = 0;
+    int64_t colour_loads = 0, colour_hits = 0;
     int64_t evictions = 0;
 };
 
@@ -46,11 +48,17 @@ public:
                                              const std::shared_ptr<const CachedMesh>& mesh,
                                              const SceneOptions& scene_options);
 
+    /// The OpenColorIO config `options` names, loaded once per config file version.
+    std::shared_ptr<const ColourConfig> colour_config(const ColourOptions& options);
+
     CacheStats stats() const;
 
 private:
     struct Entry;
     std::shared_ptr<Entry> entry_for(const std::string& key, bool& created);
+    /// The entry's value, made by `make` (once; others wait) and sized by `bytes`.
+    template <class T, class Make, class Bytes>
+    std::shared_ptr<const T> get_or_make(const std::string& key, int64_t& hits, int64_t& makes, Make make, Bytes bytes);
     void trim_locked();
 
     mutable std::mutex m_mutex;
