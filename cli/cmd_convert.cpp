@@ -3,11 +3,13 @@
 // runs; several run as one batch (in parallel, each isolated: a bad file fails alone).
 #include <fmt/format.h>
 
+// jobs/convert_job.h first: cli/job_options.h's templates call jobs::validate and
+// jobs::job_key by qualified name, which finds only the overloads declared before them.
+#include "jobs/convert_job.h"
+
 #include "cli/commands.h"
 #include "cli/job_options.h"
-#include "cli/terminal_observer.h"
 #include "jobs/batch.h"
-#include "jobs/convert_job.h"
 #include "jobs/manifest.h"
 
 #include <cstdio>
@@ -31,19 +33,6 @@ private:
     const GlobalOptions& m_g;
 };
 
-int run_one(const GlobalOptions& g, const jobs::ConvertJob& job) {
-    TerminalObserver observer(g, "converting");
-    jobs::JobContext ctx;
-    ctx.observer = &observer;
-    ctx.threads = g.threads;
-    ctx.stop = g.stop;
-    ctx.job_key = jobs::job_key(job);
-    const jobs::JobResult r = jobs::run(job, ctx);
-    observer.finish();
-    log_info(g, r.summary);
-    return kExitOk;
-}
-
 Action setup_convert(CLI::App& app, const GlobalOptions& g) {
     auto* cmd = app.add_subcommand("convert", "Convert normal maps and relief textures: format, depth, green "
                                               "convention, encoding, space and frame, height to normal, size, "
@@ -59,7 +48,16 @@ Action setup_convert(CLI::App& app, const GlobalOptions& g) {
         options->apply(proto);
         const std::vector<std::string> files = inputs->results();
         const jobs::Manifest m = jobs::convert_manifest(proto, files);
-        if (m.jobs.size() == 1) return run_one(g, std::get<jobs::ConvertJob>(m.jobs.front().job));
+        if (m.jobs.size() == 1) {
+            // One input: as relief bake runs, with -o's placeholders substituted (the output is
+            // not part of the job's key).
+            const jobs::ConvertJob& one = std::get<jobs::ConvertJob>(m.jobs.front().job);
+            run_job_from_command_line(g, *options, "converting",
+                                      [&one](const jobs::ConvertJob&, const jobs::JobContext& ctx) {
+                                          return jobs::run(one, ctx);
+                                      });
+            return kExitOk;
+        }
         jobs::BatchOptions bo;
         bo.threads = g.threads;
         bo.force = true;  // a command does what it is told; relief batch skips what is up to date

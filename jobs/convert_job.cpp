@@ -156,19 +156,10 @@ OptionTable<ConvertJob> make_convert_options() {
     add(optional_choice_option<J>("frame", &J::frame, std::vector{TangentFrame::MikkTSpace, TangentFrame::NormalOnly},
                                   parse_tangent_frame, [](TangentFrame v) { return to_string(v); },
                                   "Output tangent frame (default: the input's; another needs --mesh)"));
-    {
-        Option<J> o;
-        o.name = "size";
-        o.type = OptionType::String;
-        o.help = fmt::format("Output size N or WxH, 1..{} (default: the input's); normal maps are filtered as "
-                             "decoded vectors and renormalized",
-                             kMaxBakeSide);
-        o.set = [](J& j, const std::string& v) { j.size = parse_size_value("size", v, kMaxBakeSide); };
-        o.get = [](const J& j) {
-            return j.size ? fmt::format("{}x{}", j.size->first, j.size->second) : std::string();
-        };
-        add(std::move(o));
-    }
+    add(size_option<J>("size", &J::size, kMaxBakeSide,
+                       fmt::format("Output size N or WxH, 1..{} (default: the input's); normal maps are filtered as "
+                                   "decoded vectors and renormalized",
+                                   kMaxBakeSide)));
     add(choice_option<J>("filter", &J::filter, std::vector{ResampleFilter::Box, ResampleFilter::Lanczos},
                          parse_resample_filter, [](ResampleFilter v) { return to_string(v); },
                          "Resize and MIP filter: box (footprint mean) or lanczos (Lanczos-3)"));
@@ -987,6 +978,7 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
         // ---- colour maps: OCIO, filtered in scene-linear, premultiplied -------------------------
         ColourOptions colour;
         colour.config_path = o.colorconfig;
+        if (ctx.cache) colour.loaded = ctx.cache->colour_config(colour);  // once per batch
         const std::string reported = metadata_text(info, "oiio:ColorSpace");
         const std::string from = o.from_colorspace.empty() ? config_space_name(reported, colour) : o.from_colorspace;
         const std::string to = o.to_colorspace.empty() ? from : o.to_colorspace;
