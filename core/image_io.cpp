@@ -33,17 +33,24 @@ const char* to_string(PixelType t) {
 
 namespace {
 
-std::string lower_extension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    return ext;
+
+// OpenImageIO's name for the format that writes `path` ("png", "openexr", "tiff", ...; "tiff"
+// for .tx too), or "" when none does.
+std::string format_of(const std::string& path) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) {
+        (void)OIIO::geterror();
+        return "";
+    }
+    return out->format_name();
 }
 
-// The sample types a format stores, by extension (first: what default_pixel_type picks).
-std::vector<PixelType> storable_types(const std::string& ext) {
-    if (ext == ".png") return {PixelType::UInt16, PixelType::UInt8};
-    if (ext == ".exr") return {PixelType::Half, PixelType::Float};
-    if (ext == ".tif" || ext == ".tiff") return {PixelType::UInt16, PixelType::UInt8, PixelType::Half, PixelType::Float};
+// The sample types a format stores (first: what default_pixel_type picks).
+std::vector<PixelType> storable_types(const std::string& format) {
+    if (format == "png" || format == "dpx" || format == "pnm") return {PixelType::UInt16, PixelType::UInt8};
+    if (format == "openexr") return {PixelType::Half, PixelType::Float};
+    if (format == "tiff") return {PixelType::UInt16, PixelType::UInt8, PixelType::Half, PixelType::Float};
+    if (format == "hdr") return {PixelType::Float};
     return {PixelType::UInt8};
 }
 
@@ -167,16 +174,18 @@ void decode_relief_description(const std::string& d, Image& image) {
     }
 }
 
-PixelType default_pixel_type(const std::string& path) { return storable_types(lower_extension(path)).front(); }
+PixelType default_pixel_type(const std::string& path) { return storable_types(format_of(path)).front(); }
 
 void check_pixel_type(const std::string& path, PixelType type) {
-    const std::vector<PixelType> ok = storable_types(lower_extension(path));
+    const std::string format = format_of(path);
+    const std::vector<PixelType> ok = storable_types(format);
     if (std::find(ok.begin(), ok.end(), type) != ok.end()) return;
     std::string names;
     for (PixelType t : ok) names += std::string(names.empty() ? "" : ", ") + to_string(t);
-    const std::string ext = lower_extension(path);
-    throw Error(fmt::format("{}: a {} file cannot hold {} samples (it holds {})", path,
-                            ext.empty() ? std::string("file without extension") : ext.substr(1), to_string(type), names),
+    const std::string what = format.empty()                                   ? std::string("this format")
+                             : std::string("aeiou").find(format[0]) != std::string::npos ? "an " + format + " file"
+                                                                                       : "a " + format + " file";
+    throw Error(fmt::format("{}: {} cannot hold {} samples (it holds {})", path, what, to_string(type), names),
                 ErrorKind::Usage);
 }
 

@@ -397,6 +397,11 @@ struct Plan {
     bool dither = false;
     bool resize = false, mip = false;
     int tile = 0;
+    // Normal and cosine maps (plan_layouts):
+    bool same_frame = true;        // no frame or space change (no --mesh needed)
+    bool same_green = true;
+    bool xy_to_rgb = false;        // a two-channel X, Y map made rgb
+    bool unchanged_texels = true;  // the channels as read (at most a green flip)
 };
 
 // The texel's stored length L, or Toksvig's factor L / (L + s (1 - L)) (Toksvig 2005).
@@ -516,7 +521,9 @@ std::string kind_text(MapKind k, bool from_height) {
 
 // The input's layout: its metadata (cosine maps: tangent space, their frame, no green),
 // overridden by --input-*.
-NormalLayout input_layout(const ConvertJob& o, const Image& raw, MapKind kind) {
+NormalLayout input_layout(const ConvertJob& o, const ImageFileInfo& info, MapKind kind) {
+    Image raw;  // the header's relief attributes: the layout is known before any pixel is read
+    raw.attributes = info.relief;
     NormalLayout l;
     if (kind == MapKind::Cosine) {
         if (o.input_space == NormalSpace::Object)
@@ -536,16 +543,14 @@ NormalLayout input_layout(const ConvertJob& o, const Image& raw, MapKind kind) {
         if (o.input_frame) l.frame = *o.input_frame;
         return l;
     }
-    Image header;  // get_normal_map_info reads the attributes only
-    header.attributes = raw.attributes;
-    if (raw.attribute(kMetaKind) != "normal") header.attributes.erase(kMetaKind);  // --input-kind normal
-    const NormalMapInfo info = get_normal_map_info(header, o.input);
-    l.space = o.input_space.value_or(info.space);
-    l.frame = o.input_frame.value_or(info.frame);
-    l.green = o.input_convention.value_or(info.green);
-    l.encoding = info.encoding == NormalEncoding::Rgb          ? MapEncoding::Rgb
-                 : info.encoding == NormalEncoding::Polar      ? MapEncoding::Polar
-                                                               : MapEncoding::Octahedral;
+    if (raw.attribute(kMetaKind) != "normal") raw.attributes.erase(kMetaKind);  // --input-kind normal
+    const NormalMapInfo ni = get_normal_map_info(raw, o.input);
+    l.space = o.input_space.value_or(ni.space);
+    l.frame = o.input_frame.value_or(ni.frame);
+    l.green = o.input_convention.value_or(ni.green);
+    l.encoding = ni.encoding == NormalEncoding::Rgb          ? MapEncoding::Rgb
+                 : ni.encoding == NormalEncoding::Polar      ? MapEncoding::Polar
+                                                             : MapEncoding::Octahedral;
     if (o.input_encoding) l.encoding = *o.input_encoding;
     return l;
 }
@@ -554,6 +559,45 @@ NormalEncoding normal_encoding(MapEncoding e) {
     return e == MapEncoding::Polar ? NormalEncoding::Polar
            : e == MapEncoding::Octahedral ? NormalEncoding::Octahedral
                                           : NormalEncoding::Rgb;
+}
+
+// The input's and the output's layouts of a normal or cosine map, and what changes between
+// them, from the header alone: a conversion relief refuses reads no pixels.
+void plan_layouts(const ConvertJob& o, const ImageFileInfo& info, Plan& p) {
+    if (o.from_height) p.in = NormalLayout{};  // height_to_normals: MikkTSpace (u, v), OpenGL green
+    else p.in = input_layout(o, info, p.kind);
+    if (p.in.encoding == MapEncoding::Cosine && info.channels < kCosineMapChannels)
+        throw Error(fmt::format("{}: has {} channels; a cosine map has {} (bake/cosine_map.h)", o.input, info.channels,
+                                kCosineMapChannels));
+    p.out.encoding = o.encoding.value_or(o.from_height ? MapEncoding::Rgb : p.in.encoding);
+    p.out.space = o.space.value_or(p.in.space);
+    p.out.frame = o.frame.value_or(p.in.frame);
+    p.out.green = o.convention.value_or(p.in.green);
+    if (p.out.encoding == MapEncoding::Cosine) {
+        if (p.out.space == NormalSpace::Object)
+            throw Error(fmt::format("{}: is object space; a cosine map is a tangent-space map: add --space "
+                                    "tangent (with --mesh)", o.input), ErrorKind::Usage);
+        if (o.convention == GreenConvention::DirectX)
+            throw Error("--encoding cosine has no green convention", ErrorKind::Usage);
+        p.out.green = GreenConvention::OpenGL;
+    }
+    if (p.out.space == NormalSpace::Object && o.convention)
+        throw Error("--convention applies to tangent-space maps; the output is object space", ErrorKind::Usage);
+    if (p.in.encoding == MapEncoding::Cosine && p.out.encoding != MapEncoding::Cosine && !o.convention)
+        p.out.green = GreenConvention::OpenGL;
+    const bool tangent_out = p.out.space == NormalSpace::Tangent;
+    p.same_frame = p.out.space == p.in.space && (!tangent_out || p.out.frame == p.in.frame);
+    p.same_green = !tangent_out || p.out.green == p.in.green;
+    // A two-channel X, Y map (rgb without Z) becomes rgb when --encoding says so.
+    p.xy_to_rgb = !o.from_height && p.in.encoding == MapEncoding::Rgb && info.channels == 2 && o.encoding.has_value();
+    p.unchanged_texels = p.same_frame && !p.resize && !p.mip && !o.store_variance && !o.from_height &&
+                         p.out.encoding == p.in.encoding && !p.xy_to_rgb;
+    if (!p.same_frame && o.mesh.empty())
+        throw Error(fmt::format("{} -> {} needs the low poly (--mesh LOW): the tangent frames come from its UV "
+                                "layout", describe(p.in), describe(p.out)),
+                    ErrorKind::Usage);
+    if (!p.same_frame && !o.mesh.empty() && !fs::exists(o.mesh))
+        throw Error(o.mesh + ": no such file (--mesh)", ErrorKind::Input);
 }
 
 // Decoded unit normals (3 channels, OpenGL green) of a normal or cosine map.
@@ -749,6 +793,7 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
         throw Error("--store-variance applies to normal maps", ErrorKind::Usage);
     p.dither = !o.no_dither && is_integer(p.out_type) && p.kind != MapKind::Data &&
                (!in_type || !is_integer(*in_type) || bits_of(*in_type) > bits_of(p.out_type));
+    if (normal_kind) plan_layouts(o, info, p);
 
     Image raw = read_image(o.input);
     const double t_read = seconds_since(t0);
@@ -800,39 +845,10 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
                                      "--scale 1 (a stored 1.0 is one texel high)", o.input));
             }
             vectors = height_to_normals(raw, h);  // MikkTSpace (u, v) frame, OpenGL green, output size
-            p.in = NormalLayout{};
             layout_text = fmt::format("height -> normal (filter {}, scale {:.6g}, wrap {})", to_string(o.height_filter),
                                       h.scale_texels, to_string(o.wrap));
-        } else {
-            p.in = input_layout(o, raw, p.kind);
         }
-        p.out.encoding = o.encoding.value_or(o.from_height ? MapEncoding::Rgb : p.in.encoding);
-        p.out.space = o.space.value_or(p.in.space);
-        p.out.frame = o.frame.value_or(p.in.frame);
-        p.out.green = o.convention.value_or(p.in.green);
-        if (p.out.encoding == MapEncoding::Cosine) {
-            if (p.out.space == NormalSpace::Object)
-                throw Error(fmt::format("{}: is object space; a cosine map is a tangent-space map: add --space "
-                                        "tangent (with --mesh)", o.input), ErrorKind::Usage);
-            if (o.convention == GreenConvention::DirectX)
-                throw Error("--encoding cosine has no green convention", ErrorKind::Usage);
-            p.out.green = GreenConvention::OpenGL;
-        }
-        if (p.out.space == NormalSpace::Object && o.convention)
-            throw Error("--convention applies to tangent-space maps; the output is object space", ErrorKind::Usage);
-        if (p.in.encoding == MapEncoding::Cosine && p.out.encoding != MapEncoding::Cosine && !o.convention)
-            p.out.green = GreenConvention::OpenGL;
-        const bool tangent_out = p.out.space == NormalSpace::Tangent;
-        const bool same_frame = p.out.space == p.in.space && (!tangent_out || p.out.frame == p.in.frame);
-        const bool same_green = !tangent_out || p.out.green == p.in.green;
-        // A two-channel X, Y map (rgb without Z) becomes rgb when --encoding says so.
-        const bool xy_to_rgb = !o.from_height && p.in.encoding == MapEncoding::Rgb && raw.channels == 2 && o.encoding;
-        const bool unchanged_texels = same_frame && !p.resize && !p.mip && !o.store_variance && !o.from_height &&
-                                      p.out.encoding == p.in.encoding && !xy_to_rgb;
-        if (!same_frame && o.mesh.empty())
-            throw Error(fmt::format("{} -> {} needs the low poly (--mesh LOW): the tangent frames come from its UV "
-                                    "layout", describe(p.in), describe(p.out)),
-                        ErrorKind::Usage);
+        const bool same_frame = p.same_frame, same_green = p.same_green, unchanged_texels = p.unchanged_texels;
         if (same_frame && !o.mesh.empty())
             log.info("relief convert: --mesh is not used: the map stays in its own space and frame");
         if (layout_text.empty()) layout_text = describe(p.in) + " -> " + describe(p.out);

@@ -842,6 +842,41 @@ TEST(ConvertErrors, BadInputAndImpossibleRequestsNameTheFileAndWriteNothing) {
          },
          "missing.obj"},
         {[&](jobs::ConvertJob& j) { j.output = dir / "o.xyz"; }, "o.xyz: no image format writes this extension"},
+        {[&](jobs::ConvertJob& j) {
+             j.output = dir / "o.jpg";
+             j.allow_lossy = true;
+             j.depth = PixelType::UInt16;
+         },
+         "o.jpg: a jpeg file cannot hold uint16 samples"},
+        {[&](jobs::ConvertJob& j) {
+             j.output = dir / "o.tx";  // the format by its writer, not its extension: a .tx is a TIFF
+             j.depth = PixelType::Float;
+             j.input_kind = jobs::MapKind::Cosine;
+         },
+         "n.png: has 3 channels; a cosine map has 4"},
+        // Refusals that the header decides come before the pixels are read: the truncated
+        // file's header is whole, its pixels are not, and the refusal is what is reported.
+        {[&](jobs::ConvertJob& j) {
+             j.input = dir / "cut.png";
+             j.output = dir / "o.jpg";
+         },
+         "o.jpg: jpg is a lossy format"},
+        {[&](jobs::ConvertJob& j) {
+             j.input = dir / "cut.png";
+             j.depth = PixelType::Half;
+         },
+         "o.png: a png file cannot hold half samples"},
+        {[&](jobs::ConvertJob& j) {
+             j.input = dir / "cut.png";
+             j.space = NormalSpace::Object;
+         },
+         "needs the low poly (--mesh LOW)"},
+        {[&](jobs::ConvertJob& j) {
+             j.input = dir / "cut.png";
+             j.space = NormalSpace::Object;
+             j.mesh = dir / "missing.obj";
+         },
+         "missing.obj: no such file"},
     };
     for (const Case& c : cases) {
         jobs::ConvertJob j = convert_job(dir / "n.png", dir / "o.png");
