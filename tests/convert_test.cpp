@@ -421,10 +421,31 @@ Lengths lengths_of(const Image& img) {
 
 }  // namespace
 
-TEST(ConvertResize, To512StaysUnitLengthAndIsTheBlockMeanDirection) {
+namespace {
+
+// oiiotool and maketx (openimageio-tools) beside relief, where they are installed.
+bool have_oiio_tools() {
+    static const bool have = run_command("command -v oiiotool && command -v maketx").first == 0;
+    return have;
+}
+
+void tool(const std::string& cmd) {
+    const auto [rc, out] = run_command(cmd, Capture::Both);
+    ASSERT_EQ(rc, 0) << cmd << "\n" << out;
+}
+
+}  // namespace
+
+TEST(ConvertResize, To512StaysUnitLengthAndIsTheBlockMeanDirectionBesideOiiotool) {
     const Scratch dir;
     const Image top = read_image(big_map());
     const std::vector<DVec3> means = block_means(top, 4);
+    std::printf("2048^2 demo normal map (plane relief, 16-bit PNG) -> 512^2, vector lengths after decoding "
+                "(|2c - 1|):\n");
+    auto print = [](const std::string& name, const Lengths& l) {
+        std::printf("  %-40s min %.6f max %.6f mean %.5f shorter than 0.999: %5.2f%%\n", name.c_str(), l.min, l.max,
+                    l.mean, 100 * l.below_999);
+    };
     for (ResampleFilter f : {ResampleFilter::Box, ResampleFilter::Lanczos}) {
         jobs::ConvertJob j = convert_job(big_map(), dir / fmt::format("r_{}.exr", to_string(f)));
         j.size = std::pair{512, 512};
@@ -437,8 +458,7 @@ TEST(ConvertResize, To512StaysUnitLengthAndIsTheBlockMeanDirection) {
         ASSERT_EQ(r.channels, 4);  // rgb + length
         EXPECT_EQ(r.attribute("relief:variance-channel"), "3");
         const Lengths l = lengths_of(r);
-        std::printf("  2048 -> 512 %-8s lengths after decoding: min %.6f max %.6f\n", std::string(to_string(f)).c_str(),
-                    l.min, l.max);
+        print(fmt::format("relief convert --filter {}", to_string(f)), l);
         EXPECT_GT(l.min, 1.0 - 1e-3);
         EXPECT_LT(l.max, 1.0 + 1e-3);
         if (f != ResampleFilter::Box) continue;
@@ -453,12 +473,28 @@ TEST(ConvertResize, To512StaysUnitLengthAndIsTheBlockMeanDirection) {
         EXPECT_LT(dirs.max, 1e-3) << "degrees from the block mean's direction";
         EXPECT_LT(lens.max, 1e-5) << "length channel vs |block mean|";
     }
+    if (!have_oiio_tools()) {
+        std::printf("  (oiiotool is not installed: openimageio-tools; its figures are not measured)\n");
+        return;
+    }
+    // One oiiotool: its default filter for shrinking (lanczos3), then box. Its vectors shrink.
+    tool(fmt::format("oiiotool '{}' --dup --resize 512x512 -d float -o '{}' --pop --resize:filter=box 512x512 -o '{}'",
+                     big_map(), dir / "oiio_default.exr", dir / "oiio_box.exr"));
+    for (const auto& [name, file] : {std::pair{"oiiotool --resize (default: lanczos3)", "oiio_default.exr"},
+                                     std::pair{"oiiotool --resize:filter=box", "oiio_box.exr"}}) {
+        const Lengths l = lengths_of(read_image(dir / file));
+        print(name, l);
+        EXPECT_LT(l.min, 0.99) << name << " renormalizes?";
+    }
 }
 
-TEST(ConvertResize, MipChainEveryLevelUnitLengthWithTheBlockMeansLength) {
-    // The 2048^2 map as a half EXR; a 512^2 one as a 16-bit TIFF (TIFF keeps levels as subimages).
+TEST(ConvertResize, MipChainEveryLevelUnitLengthWithTheBlockMeansLengthBesideMaketx) {
+    // The 2048^2 map as a float EXR (beside maketx's); a 512^2 one as a 16-bit TIFF (TIFF keeps
+    // levels as subimages).
     const Scratch dir;
     write_normal_map(dir / "plane512.png", plane_relief_normals(512), PixelType::UInt16);
+    const bool maketx = have_oiio_tools();
+    if (maketx) tool(fmt::format("maketx '{}' -d float -o '{}'", big_map(), dir / "maketx.exr"));  // box MIP filter
     for (const char* ext : {".exr", ".tif"}) {
         const bool exr = std::string(ext) == ".exr";
         const std::string in = exr ? big_map() : dir / "plane512.png";
@@ -466,14 +502,25 @@ TEST(ConvertResize, MipChainEveryLevelUnitLengthWithTheBlockMeansLength) {
         jobs::ConvertJob j = convert_job(in, dir / (std::string("mip") + ext));
         j.mipmap = true;
         j.store_variance = true;
-        convert(j);  // EXR: half (the format's best), TIFF: 16-bit (the input's)
+        if (exr) j.depth = PixelType::Float;
+        convert(j);  // TIFF: 16-bit (the input's)
         const ImageFileInfo info = read_image_file_info(j.output);
         EXPECT_EQ(info.mip_levels, exr ? 12 : 10);  // 2048 .. 1, 512 .. 1
         EXPECT_TRUE(info.tiled);
         EXPECT_EQ(metadata_text(info, "textureformat"), "Plain Texture");
         EXPECT_EQ(metadata_text(info, "wrapmodes"), "clamp,clamp");
         EXPECT_EQ(metadata_text(info, "fovcot"), "1");
-        const double quant = exr ? 1e-3 : 2e-5;  // half / 16-bit channel step
+        const bool beside = exr && maketx;
+        if (beside) {
+            const ImageFileInfo m = read_image_file_info(dir / "maketx.exr");
+            EXPECT_EQ(info.mip_levels, m.mip_levels);
+            EXPECT_EQ(metadata_text(info, "textureformat"), metadata_text(m, "textureformat"));
+            std::printf("MIP levels of the 2048^2 demo map, vector lengths after decoding; maketx's box means "
+                        "against relief's (direction renormalized, length in the --store-variance channel):\n");
+            std::printf("  level   size   relief min len   maketx min len  maketx mean len  maketx < 0.999   "
+                        "max angle relief/maketx   max |L_relief - L_maketx|\n");
+        }
+        const double quant = exr ? 1e-5 : 2e-5;  // float / 16-bit channel step
         for (int k = 0; k < info.mip_levels; ++k) {
             const Image lv = read_image_level(j.output, k);
             ASSERT_EQ(lv.width, (exr ? 2048 : 512) >> k);
@@ -484,6 +531,25 @@ TEST(ConvertResize, MipChainEveryLevelUnitLengthWithTheBlockMeansLength) {
             for (std::size_t i = 0; i < means[k].size(); ++i)
                 worst_len = std::max(worst_len, double(std::abs(lv.pixels[4 * i + 3] - glm::length(means[k][i]))));
             EXPECT_LT(worst_len, quant) << ext << " level " << k << ": stored length vs |block mean|";
+            if (!beside) continue;
+            // Both are box means of the same top level: the same directions, and relief's
+            // stored length is maketx's shortened vector (16-bit input: within 1e-4).
+            const Image m = read_image_level(dir / "maketx.exr", k);
+            ASSERT_EQ(m.width, lv.width);
+            const Lengths ml = lengths_of(m);
+            double angle = 0, dlen = 0;
+            for (std::size_t i = 0; i < std::size_t(lv.width) * lv.height; ++i) {
+                const DVec3 mv = raw_rgb(m, i);
+                angle = std::max(angle, angle_deg(raw_rgb(lv, i), mv));
+                dlen = std::max(dlen, std::abs(double(lv.pixels[4 * i + 3]) - glm::length(mv)));
+            }
+            std::printf("  %5d  %5d   %14.6f   %14.4f  %15.5f  %13.2f%%   %22.5f   %24.2e\n", k, lv.width, l.min,
+                        ml.min, ml.mean, 100 * ml.below_999, angle, dlen);
+            EXPECT_LT(angle, 0.01) << "level " << k;
+            EXPECT_LT(dlen, 1e-4) << "level " << k;
+            if (k >= 2) {
+                EXPECT_LT(ml.min, 0.99) << "maketx level " << k;
+            }
         }
     }
 }
