@@ -600,6 +600,28 @@ void plan_layouts(const ConvertJob& o, const ImageFileInfo& info, Plan& p) {
         throw Error(o.mesh + ": no such file (--mesh)", ErrorKind::Input);
 }
 
+// The output's channel count, from the plan (what the run below makes of the input's channels).
+int output_channels(const ConvertJob& o, const ImageFileInfo& info, const Plan& p, bool normal_kind) {
+    if (!normal_kind || p.unchanged_texels) return info.channels;  // the channels as read
+    const bool exr = lower_ext(o.output) == ".exr";
+    int n = p.out.encoding == MapEncoding::Cosine ? kCosineMapChannels
+            : p.out.encoding == MapEncoding::Rgb  ? 3
+            : exr || o.store_variance            ? 2
+                                                  : 3;  // a zero third channel (encode_normal_image)
+    if (!o.from_height && p.in.encoding == MapEncoding::Rgb && p.out.encoding == MapEncoding::Rgb && info.channels >= 4)
+        ++n;  // rgb's alpha goes along
+    if (o.store_variance) ++n;
+    return n;
+}
+
+void check_channel_count(const ConvertJob& o, int channels) {
+    if (channels > max_channels(o.output))
+        throw Error(fmt::format("{}: a {} file holds at most {} channels; this map has {}{} (write .exr or .tif)",
+                                o.output, lower_ext(o.output).substr(1), max_channels(o.output), channels,
+                                o.store_variance ? " with its variance channel" : ""),
+                    ErrorKind::Usage);
+}
+
 // Decoded unit normals (3 channels, OpenGL green) of a normal or cosine map.
 Image decode_input(const ConvertJob& o, Image&& raw, const NormalLayout& in, const JobLog& log) {
     if (in.encoding == MapEncoding::Cosine) {
@@ -794,6 +816,7 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
     p.dither = !o.no_dither && is_integer(p.out_type) && p.kind != MapKind::Data &&
                (!in_type || !is_integer(*in_type) || bits_of(*in_type) > bits_of(p.out_type));
     if (normal_kind) plan_layouts(o, info, p);
+    check_channel_count(o, output_channels(o, info, p, normal_kind));
 
     Image raw = read_image(o.input);
     const double t_read = seconds_since(t0);
@@ -1047,11 +1070,7 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
 
     // ---- write ---------------------------------------------------------------------------------
     Image& top = levels.front();
-    if (top.channels > max_channels(o.output))
-        throw Error(fmt::format("{}: a {} file holds at most {} channels; this map has {}{} (write .exr or .tif)",
-                                o.output, lower_ext(o.output).substr(1), max_channels(o.output), top.channels,
-                                o.store_variance ? " with its variance channel" : ""),
-                    ErrorKind::Usage);
+    check_channel_count(o, top.channels);  // as predicted before the read (output_channels)
     ImageWriteOptions w;
     w.pixel_type = p.out_type;
     w.dither = p.dither;

@@ -943,6 +943,12 @@ TEST(ConvertErrors, BadInputAndImpossibleRequestsNameTheFileAndWriteNothing) {
              j.mesh = dir / "missing.obj";
          },
          "missing.obj: no such file"},
+        {[&](jobs::ConvertJob& j) {
+             j.input = dir / "cut.png";
+             j.store_variance = true;
+             j.encoding = jobs::MapEncoding::Cosine;
+         },
+         "o.png: a png file holds at most 4 channels; this map has 5"},
     };
     for (const Case& c : cases) {
         jobs::ConvertJob j = convert_job(dir / "n.png", dir / "o.png");
