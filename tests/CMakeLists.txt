@@ -1,12 +1,15 @@
 find_package(GTest CONFIG REQUIRED)
 file(GLOB _test_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-# tests/support: helpers the test files share (not globbed: only *_test.cpp hold suites).
-add_executable(relief_tests ${_test_src} ${CMAKE_CURRENT_SOURCE_DIR}/support/run_command.cpp)
+# tests/support: helpers the test files share (only *_test.cpp hold suites).
+file(GLOB _support_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_executable(relief_tests ${_test_src} ${_support_src})
 target_link_libraries(relief_tests PRIVATE relief_shade relief_bake relief_mesh relief_core
-  GTest::gtest_main fmt::fmt TBB::tbb)
+  GTest::gtest_main fmt::fmt TBB::tbb nlohmann_json::nlohmann_json)
 target_compile_definitions(relief_tests PRIVATE
   RELIEF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  RELIEF_BINARY="$<TARGET_FILE:relief>")
+  RELIEF_BINARY="$<TARGET_FILE:relief>"
+  RELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RELIEF_PROJECT_VERSION="${PROJECT_VERSION}")
 relief_warnings(relief_tests)
 add_dependencies(relief_tests relief)
 
