@@ -52,7 +52,7 @@ Light parse_light(const std::string& text);
 Light default_light();
 
 struct Material {
-    Vec3 albedo{0.62f, 0.62f, 0.62f};  ///< scene-linear; multiplied by --color when given
+    Vec3 albedo{0.62f, 0.62f, 0.62f};  ///< scene-linear; not used where a colour map (--color) is given
     float ambient = 0.06f;             ///< fraction of albedo added everywhere
     float specular = 0.30f;            ///< weight of the lobe
     float exponent = 32.0f;            ///< n of cos^n
