@@ -138,8 +138,9 @@ int run_subdivide(const GlobalOptions& g, const SubdivideCli& c) {
     j["triangles_out"] = out.triangle_count();
     j["vertices_out"] = out.vertex_count();
     j["seconds"] = secs;
+    // The summary is a message (silenced by -q, like bake's); the JSON report is a result.
     if (c.json) std::fputs((j.dump(2) + "\n").c_str(), stdout);
-    else std::fputs(fmt::format("{}; wrote {} ({:.2f} s)\n", summary, c.out, secs).c_str(), stdout);
+    else if (!g.quiet) std::fputs(fmt::format("{}; wrote {} ({:.2f} s)\n", summary, c.out, secs).c_str(), stdout);
     return kExitOk;
 }
 
