@@ -22,4 +22,15 @@ std::string relief_exe();
 /// run_command(relief_exe() + " " + args, capture).
 std::pair<int, std::string> run_relief(const std::string& args, Capture capture = Capture::Stderr);
 
+/// What a command printed, stream by stream.
+struct CommandResult {
+    int status = -1;  ///< exit status, or -1 if the command did not exit normally
+    std::string out;  ///< stdout
+    std::string err;  ///< stderr
+};
+
+/// Runs `relief args` with stdout and stderr captured separately (through files in a
+/// temporary directory of its own).
+CommandResult run_relief_streams(const std::string& args);
+
 }  // namespace relief::tests
