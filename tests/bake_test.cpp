@@ -15,6 +15,7 @@
 #include "mesh/load.h"
 #include "mesh/tangent_frames.h"
 #include "tests/support/run_command.h"
+#include "tests/support/temp_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -142,28 +143,7 @@ Accuracy measure(const DemoAsset& a, BakeSettings s) {
 
 // ---- files and the command ----------------------------------------------------------------
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        path = fs::temp_directory_path() / ("relief-bake-test-" + std::to_string(::getpid()) + "-" +
-                                            std::to_string(counter()++));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string operator/(const std::string& name) const { return (path / name).string(); }
-    static int& counter() {
-        static int c = 0;
-        return c;
-    }
-    std::size_t file_count() const {
-        std::size_t n = 0;
-        for ([[maybe_unused]] const auto& e : fs::directory_iterator(path)) ++n;
-        return n;
-    }
-};
+using relief::tests::TempDir;  // a unique directory per object (tests/support/temp_dir.h)
 
 // `relief bake args`: exit status, stdout and stderr.
 std::pair<int, std::string> run(const std::string& args) { return tests::run_relief("bake " + args, tests::Capture::Both); }

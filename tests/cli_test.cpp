@@ -3,6 +3,8 @@
 #include "mesh/load.h"
 #include "tests/support/run_command.h"
 
+#include "tests/support/temp_dir.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -21,12 +23,11 @@ TEST(Cli, GlobalOptionsAfterTheSubcommand) {
 }
 
 TEST(Cli, BakeAndShadeSubdivideTheMeshFirst) {
-    const auto dir = std::filesystem::temp_directory_path() / "relief-cli-subdivide";
-    std::filesystem::create_directories(dir);
-    const std::string low = (dir / "low.obj").string(), high = (dir / "high.ply").string();
+    const relief::tests::TempDir dir("cli-subdivide");
+    const std::string low = dir / "low.obj", high = dir / "high.ply";
     write_obj(low, make_uv_sphere(8, 4));
     write_ply(high, make_cube_sphere(16));
-    const std::string out = (dir / "n.png").string();
+    const std::string out = dir / "n.png";
     const auto [rc, err] = run_relief("bake '" + low + "' --high '" + high + "' -o '" + out + "' --size 64 --subdivide 4");
     EXPECT_EQ(rc, 0) << err;
     // 8x4 sphere = 48 triangles; refining to 4 degrees multiplies them (docs/subdivision.md).
@@ -34,7 +35,7 @@ TEST(Cli, BakeAndShadeSubdivideTheMeshFirst) {
     EXPECT_NE(err.find("48 -> "), std::string::npos) << err;
     EXPECT_TRUE(std::filesystem::exists(out));
     // shade --subdivide refines the same way before rendering the map baked on the refined mesh.
-    const std::string png = (dir / "preview.png").string();
+    const std::string png = dir / "preview.png";
     const auto [shade_rc, shade_err] = run_relief("shade '" + low + "' --normal-map '" + out + "' -o '" + png +
                                                   "' --size 64 --ss 1 --subdivide 4");
     EXPECT_EQ(shade_rc, 0) << shade_err;
@@ -44,5 +45,4 @@ TEST(Cli, BakeAndShadeSubdivideTheMeshFirst) {
                                                 out + "' --subdivide 4");
     EXPECT_EQ(cage_rc, 2) << cage_err;
     EXPECT_NE(cage_err.find("--cage"), std::string::npos) << cage_err;
-    std::filesystem::remove_all(dir);
 }

@@ -7,6 +7,8 @@
 #include "core/error.h"
 #include "core/image_io.h"
 
+#include "tests/support/temp_dir.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -176,13 +178,13 @@ TEST(CosineMap, ReconstructionForms) {
 TEST(CosineMap, FileRoundTrip) {
     const std::vector<Vec3> n = random_unit_normals(64 * 64, true, 31);
     const Image c = make_cosine_map(normal_image(n, 64));
+    const relief::tests::TempDir dir("cosine-map");
     for (const char* ext : {".tif", ".exr"}) {
-        const std::string path = (std::filesystem::temp_directory_path() / (std::string("relief-cosine-test") + ext)).string();
+        const std::string path = dir / (std::string("cosine") + ext);
         ImageWriteOptions o;
         o.pixel_type = std::string(ext) == ".exr" ? PixelType::Half : PixelType::UInt16;
         write_image(path, c, o);
         const Image back = read_image(path);
-        std::filesystem::remove(path);
         ASSERT_EQ(back.channels, 4);
         EXPECT_EQ(back.attribute(kMetaKind), kCosineMapKind) << ext;
         const Image expect = stored(c, o.pixel_type == PixelType::Half ? ChannelStorage::half() : ChannelStorage::unorm(16));
@@ -199,12 +201,12 @@ TEST(CosineMap, FileRoundTrip) {
 TEST(CosineMap, PngRoundTrip) {
     const std::vector<Vec3> n = random_unit_normals(64 * 64, true, 32);
     Image c = make_cosine_map(normal_image(n, 64));
-    const std::string path = (std::filesystem::temp_directory_path() / "relief-cosine-test.png").string();
+    const relief::tests::TempDir dir("cosine-map");
+    const std::string path = dir / "cosine.png";
     ImageWriteOptions o;
     o.pixel_type = PixelType::UInt16;
     write_image(path, c, o);
     const Image back = read_image(path);
-    std::filesystem::remove(path);
     ASSERT_EQ(back.channels, 4);
     const Image expect = stored(c, ChannelStorage::unorm(16));
     double worst = 0;

@@ -10,6 +10,7 @@
 #include "mesh/load.h"
 #include "mesh/tangent_frames.h"
 #include "tests/support/run_command.h"
+#include "tests/support/temp_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -19,27 +20,13 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 using namespace relief;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct HeightTempDir {
-    fs::path path;
-    HeightTempDir() {
-        static int counter = 0;
-        path = fs::temp_directory_path() /
-               ("relief-height-bake-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-        fs::create_directories(path);
-    }
-    ~HeightTempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
+using HeightTempDir = relief::tests::TempDir;  // a unique directory per object
 
 std::pair<int, std::string> bake(const std::string& args) {
     return tests::run_relief("bake " + args, tests::Capture::Both);

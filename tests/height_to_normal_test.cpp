@@ -7,6 +7,8 @@
 #include "core/image_io.h"
 #include "mesh/assets.h"
 
+#include "tests/support/temp_dir.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -244,12 +246,12 @@ TEST(HeightToNormal, SixteenBitHeightsHaveNoBanding) {
         const DVec2 p = rel(x, y);
         return glm::normalize(DVec3(p.x, p.y, std::sqrt(R * R - glm::dot(p, p))));
     };
-    const std::string path = (std::filesystem::temp_directory_path() / "relief-h2n-cap16.png").string();
+    const relief::tests::TempDir dir("h2n");
+    const std::string path = dir / "cap16.png";
     ImageWriteOptions wo;
     wo.pixel_type = PixelType::UInt16;
     write_image(path, h, wo);
     const Image h16file = read_image(path);
-    std::filesystem::remove(path);
     // Bounds: measured max (float, 16-bit PNG) x ~1.15; 8-bit heights terrace (max > 4 deg).
     struct Bound { HeightFilter f; double max_float, mean16, max16; };
     const Bound bounds[] = {

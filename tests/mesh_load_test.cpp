@@ -4,6 +4,8 @@
 #include "mesh/load.h"
 #include "tests/support/run_command.h"
 
+#include "tests/support/temp_dir.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -108,8 +110,8 @@ TEST(MeshLoad, RequireUvs) {
 
 TEST(MeshLoad, WriteReadRoundTrip) {
     const Mesh a = load_mesh(data("quad_seam.obj"));
-    const auto dir = std::filesystem::temp_directory_path();
-    const std::string obj = (dir / "relief_roundtrip.obj").string(), ply = (dir / "relief_roundtrip.ply").string();
+    const relief::tests::TempDir dir("mesh-load");
+    const std::string obj = dir / "roundtrip.obj", ply = dir / "roundtrip.ply";
     write_obj(obj, a);
     write_ply(ply, load_mesh(data("uv_plane.ply")));
     const Mesh b = load_mesh(obj);
@@ -119,8 +121,6 @@ TEST(MeshLoad, WriteReadRoundTrip) {
     EXPECT_EQ(a.uvs, b.uvs);
     const Mesh c = load_mesh(ply);
     EXPECT_EQ(c.uvs, load_mesh(data("uv_plane.ply")).uvs);
-    std::filesystem::remove(obj);
-    std::filesystem::remove(ply);
 }
 
 // Each malformed file: an error naming the file and the line or face, through the library

@@ -7,6 +7,8 @@
 #include "core/image_io.h"
 #include "mesh/assets.h"
 
+#include "tests/support/temp_dir.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -177,12 +179,12 @@ TEST(NormalEncoding, HalfRoundingMatchesExr) {
         const float v = 0.5f + 0.5f * r[static_cast<std::size_t>(i)].x;  // [0,1], like channel values
         img.pixels[static_cast<std::size_t>(i)] = i < w ? std::ldexp(v, -20) : v;  // first row: subnormals
     }
-    const std::string path = (std::filesystem::temp_directory_path() / "relief-half-rounding-test.exr").string();
+    const relief::tests::TempDir dir("half-rounding");
+    const std::string path = dir / "half.exr";
     ImageWriteOptions opt;
     opt.pixel_type = PixelType::Half;
     write_image(path, img, opt);
     const Image back = read_image(path);
-    std::filesystem::remove(path);
     int mismatches = 0;
     for (int i = 0; i < w * h; ++i)
         mismatches += back.pixels[static_cast<std::size_t>(i)] != round_to_half(img.pixels[static_cast<std::size_t>(i)]);
@@ -195,13 +197,13 @@ TEST(NormalEncoding, UnormQuantizationMatchesPng) {
     Image img(w, h, 2);
     const std::vector<Vec3> r = random_unit_normals(w * h, true, 9);
     for (int i = 0; i < w * h; ++i) encode_normal(NormalEncoding::Octahedral, true, r[static_cast<std::size_t>(i)], &img.pixels[2 * static_cast<std::size_t>(i)]);
+    const relief::tests::TempDir dir("unorm");
     for (int bits : {8, 16}) {
-        const std::string path = (std::filesystem::temp_directory_path() / "relief-unorm-test.tif").string();
+        const std::string path = dir / ("unorm" + std::to_string(bits) + ".tif");
         ImageWriteOptions opt;
         opt.pixel_type = bits == 8 ? PixelType::UInt8 : PixelType::UInt16;
         write_image(path, img, opt);
         const Image back = read_image(path);
-        std::filesystem::remove(path);
         double worst = 0;
         for (std::size_t i = 0; i < img.pixels.size(); ++i)
             worst = std::max(worst, std::abs(double(back.pixels[i]) - quantize_channel(img.pixels[i], ChannelStorage::unorm(bits))));

@@ -13,13 +13,13 @@
 #include "shade/renderer.h"
 #include "tests/support/error_of.h"
 #include "tests/support/run_command.h"
+#include "tests/support/temp_dir.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 using namespace relief;
 using relief::tests::error_of;
@@ -28,26 +28,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A scratch directory for this process, removed at exit.
-struct Scratch {
-    fs::path dir = fs::temp_directory_path() / ("relief-shade-test-" + std::to_string(::getpid()));
-    Scratch() { fs::create_directories(dir); }
-    ~Scratch() {
-        std::error_code ec;
-        fs::remove_all(dir, ec);
-    }
-};
-fs::path scratch() {
-    static const Scratch s;
-    return s.dir;
-}
-std::string at(const std::string& name) { return (scratch() / name).string(); }
-
 // The bumpy sphere's baked map and mesh, written the way another baker would: an RGB
 // 16-bit PNG with no relief metadata (MikkTSpace, OpenGL green), and an OBJ.
 struct Files {
+    tests::TempDir dir{"shade-maps-files"};
     DemoShadeAsset asset = make_demo_shade_asset("bumpy-sphere", 128);
-    std::string map = at("foreign.png"), mesh = at("bumpy.obj");
+    std::string map = dir / "foreign.png", mesh = dir / "bumpy.obj";
     Files() {
         Image enc(asset.normals.width, asset.normals.height, 3);
         for (std::size_t i = 0; i < asset.normals.pixels.size(); ++i) enc.pixels[i] = 0.5f * asset.normals.pixels[i] + 0.5f;
@@ -98,6 +84,8 @@ TEST(ShadeMaps, ForeignSixteenBitMapRendersWithTheDefaults) {
 }
 
 TEST(ShadeMaps, BadMapsGiveClearErrorsOrCountedWarnings) {
+    const tests::TempDir dir("shade-maps");
+    auto at = [&](const std::string& name) { return dir / name; };
     MapReport rep;
     // Missing file: the path in the message.
     EXPECT_NE(error_of([&] { load_normal_map(at("nope.png"), {}, TextureWrap::Repeat, rep); }).find("nope.png"),
@@ -178,6 +166,8 @@ TEST(ShadeMaps, MapsAgainstTheMeshUvLayout) {
 }
 
 TEST(ShadeMaps, OutputsAreLinearExrAndDisplayReferredPng) {
+    const tests::TempDir dir("shade-maps");
+    auto at = [&](const std::string& name) { return dir / name; };
     const Files& f = files();
     MapReport rep;
     const LoadedNormalMap m = load_normal_map(f.map, {}, TextureWrap::Repeat, rep);
@@ -210,6 +200,8 @@ TEST(ShadeMaps, OutputsAreLinearExrAndDisplayReferredPng) {
 }
 
 TEST(ShadeMaps, ShadeAndCompareCommands) {
+    const tests::TempDir dir("shade-maps");
+    auto at = [&](const std::string& name) { return dir / name; };
     const Files& f = files();
     const std::string out = at("cli.png"), ref = at("cli-ref.png");
     auto [rc, err] = run_relief("shade '" + f.mesh + "' --normal-map '" + f.map + "' -o '" + out + "' --size 80 --ss 2");

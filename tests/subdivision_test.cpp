@@ -9,6 +9,8 @@
 #include "tests/support/error_of.h"
 #include "tests/support/run_command.h"
 
+#include "tests/support/temp_dir.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -516,10 +518,8 @@ TEST(Subdivision, UniformBaselinesBehaveAsDocumented) {
 }
 
 TEST(Subdivision, CliSubdividesAndReports) {
-    namespace fs = std::filesystem;
-    const fs::path dir = fs::temp_directory_path() / ("relief-subdiv-test-" + std::to_string(::getpid()));
-    fs::create_directories(dir);
-    const std::string in = (dir / "sphere.obj").string(), out = (dir / "fine.obj").string();
+    const relief::tests::TempDir dir("subdivision");
+    const std::string in = dir / "sphere.obj", out = dir / "fine.obj";
     write_obj(in, make_uv_sphere(8, 4));
     auto [rc, text] = run_relief("mesh subdivide " + in + " " + out + " --tolerance 4", Capture::Both);
     EXPECT_EQ(rc, 0) << text;
@@ -542,5 +542,4 @@ TEST(Subdivision, CliSubdividesAndReports) {
     std::tie(rc, text) = run_relief("mesh subdivide " + in + " " + out + " --uniform loop --levels 2", Capture::Both);
     EXPECT_EQ(rc, 0) << text;
     EXPECT_NE(text.find("triangles 48 -> 768"), std::string::npos) << text;
-    fs::remove_all(dir);
 }
