@@ -46,6 +46,12 @@ Image ramp() {
 }
 const DVec3 kUvNormal = glm::normalize(DVec3(-1.0 / 16, -1.0 / 8, 1.0));
 
+// Float maps of normals computed in double: the maps equal the analytic normal to float
+// precision (docs/bake.md: measured max 2e-6 deg on axis-aligned planes, 4e-6 generic, 6e-6
+// through the normal-only frame). Bounds ~5x those.
+constexpr double kObjectBound = 2e-5;
+constexpr double kNormalOnlyBound = 3e-5;
+
 void write_ramp(const std::string& path) {
     ImageWriteOptions w;
     w.pixel_type = PixelType::Float;
@@ -132,7 +138,9 @@ TEST(HeightBake, ObjectSpaceOnPlanesEqualsTheAnalyticNormal) {
             const Image obj = read_image(space ? out : d / (std::string(p.name) + "_object.exr"));
             ASSERT_EQ(obj.width, kW);
             EXPECT_EQ(get_normal_map_info(obj, out).space, NormalSpace::Object);
-            EXPECT_LT(max_object_error(obj, want), 0.01) << p.name << " " << extra;
+            const double err = max_object_error(obj, want);
+            std::printf("object map on %-8s %-27s max %.2g deg\n", p.name, extra, err);
+            EXPECT_LT(err, kObjectBound) << p.name << " " << extra;
             EXPECT_NE(text.find("2,048 covered, 0 not covered"), std::string::npos) << text;
         }
     }
@@ -172,9 +180,11 @@ TEST(HeightBake, NormalOnlyDecodesToTheSameObjectNormal) {
                 if (info.green == GreenConvention::DirectX) vp.y = -vp.y;
                 worst_polar = std::max(worst_polar, angle_deg(DVec3(f.to_world(Vec3(vp))), want));
             }
-        EXPECT_LT(worst, 0.01) << conv;
-        EXPECT_LT(worst_polar, 0.01) << conv;
-        EXPECT_LT(max_object_error(read_image(d / (std::string("no-") + conv + "_object.exr")), want), 0.01);
+        const double worst_object = max_object_error(read_image(d / (std::string("no-") + conv + "_object.exr")), want);
+        std::printf("normal-only %s: rgb %.2g, polar %.2g, object %.2g deg\n", conv, worst, worst_polar, worst_object);
+        EXPECT_LT(worst, kNormalOnlyBound) << conv;
+        EXPECT_LT(worst_polar, kNormalOnlyBound) << conv;
+        EXPECT_LT(worst_object, kObjectBound) << conv;
         // Not the (u, v)-frame values: this plane's normal-only frame is another frame.
         EXPECT_GT(angle_deg(decode_rgb(n, 10, 10, true), kUvNormal), 1.0);
     }
@@ -192,20 +202,22 @@ TEST(HeightBake, UncoveredTexelsArePaddedAndCounted) {
         ASSERT_EQ(rc, 0) << text;
         EXPECT_NE(text.find("1,024 covered, 1,024 not covered by its UVs (padded)"), std::string::npos) << text;
         const Image obj = read_image(d / "p_object.exr");
-        EXPECT_LT(max_object_error(obj, want, 0, 36), 0.01);  // the island and its 4 padding columns
+        const double island = max_object_error(obj, want, 0, 36);  // the island and its 4 padding columns
+        std::printf("half plane: island + padding max %.2g deg\n", island);
+        EXPECT_LT(island, kObjectBound);
         for (int y = 0; y < kH; ++y) ASSERT_GT(angle_deg(decode_rgb(obj, 40, y, false), want), 1.0) << y;  // beyond
         const Image mask = read_image(d / "p_mask.png");
         EXPECT_EQ(mask.at(31, 5), 1.0f);
         EXPECT_EQ(mask.at(32, 5), 0.0f);
         // The MikkTSpace map is the height map's own at every texel, covered or not.
         const Image n = read_image(d / "p.exr");
-        for (int x = 0; x < kW; x += 3) EXPECT_LT(angle_deg(decode_rgb(n, x, 7, true), kUvNormal), 0.01) << x;
+        for (int x = 0; x < kW; x += 3) EXPECT_LT(angle_deg(decode_rgb(n, x, 7, true), kUvNormal), kObjectBound) << x;
     }
     {
         const auto [rc, text] = bake(d / "half.obj" + " --height " + d / "ramp.exr" +
                                      " --scale 8 --depth float --padding inf --maps object -o " + d / "q.exr");
         ASSERT_EQ(rc, 0) << text;
-        EXPECT_LT(max_object_error(read_image(d / "q_object.exr"), want), 0.01);
+        EXPECT_LT(max_object_error(read_image(d / "q_object.exr"), want), kObjectBound);
     }
     // The library: stats and texel states.
     const Mesh low = load_mesh(d / "half.obj");
@@ -227,7 +239,7 @@ TEST(HeightBake, UncoveredTexelsArePaddedAndCounted) {
     EXPECT_EQ(r.coverage.at(31, 5), 1.0f);
     EXPECT_EQ(r.coverage.at(32, 5), 0.0f);
     ASSERT_FALSE(r.tangent.empty());
-    EXPECT_LT(angle_deg(DVec3(r.object.at(3, 3, 0), r.object.at(3, 3, 1), r.object.at(3, 3, 2)), want), 0.01);
+    EXPECT_LT(angle_deg(DVec3(r.object.at(3, 3, 0), r.object.at(3, 3, 1), r.object.at(3, 3, 2)), want), kObjectBound);
 }
 
 TEST(HeightBake, MikkTSpaceOutputUnchangedByLowAndUsageErrorsWithoutIt) {
@@ -261,32 +273,62 @@ TEST(HeightBake, MikkTSpaceOutputUnchangedByLowAndUsageErrorsWithoutIt) {
     }
 }
 
-TEST(HeightBake, CurvedLowPolyMatchesTheRayBakeOfItself) {
+TEST(HeightBake, CurvedLowPolyGivesItsInterpolatedNormals) {
     // A flat height map on a curved low poly: every (u, v)-frame normal is (0, 0, 1), so the
-    // object-space map is the low poly's interpolated normal. The ray bake of the same mesh
-    // against itself (flat hits: the interpolated vertex normal where each ray lands, which is
-    // where it starts) samples the same texels and must give the same object map.
+    // object-space map is normalize(N), N the linear interpolation of the vertex normals at the
+    // texel centre. The test finds each centre's triangle and barycentrics in the UV layout
+    // itself (closed triangles: a centre on a shared edge has the same N from either side).
+    // The ray bake of the mesh against itself with flat hits (each ray lands where it starts,
+    // on the same triangle) must give the same map.
     const Mesh low = make_uv_sphere(24, 12);
+    const int n = 96;
     BakeSettings s;
-    s.width = s.height = 96;
+    s.width = s.height = n;
     s.refinement = HitRefinement::Flat;
-    Image up(96, 96, 3);
+    Image up(n, n, 3);
     for (std::size_t i = 0; i < up.pixels.size(); i += 3) up.pixels[i + 2] = 1.0f;
     const BakeResult from_height = bake_from_uv_normals(low, up, s);
     const BakeResult from_rays = bake_from_high(low, nullptr, low, s);
     ASSERT_FALSE(from_height.object.empty());
     ASSERT_FALSE(from_rays.object.empty());
-    int compared = 0;
-    double worst = 0;
-    for (int y = 0; y < 96; ++y)
-        for (int x = 0; x < 96; ++x) {
-            const std::size_t t = static_cast<std::size_t>(y) * 96 + x;
-            if (from_height.texel_state[t] != TexelState::Baked || from_rays.texel_state[t] != TexelState::Baked) continue;
-            const DVec3 a(from_height.object.at(x, y, 0), from_height.object.at(x, y, 1), from_height.object.at(x, y, 2));
-            const DVec3 b(from_rays.object.at(x, y, 0), from_rays.object.at(x, y, 1), from_rays.object.at(x, y, 2));
-            worst = std::max(worst, angle_deg(a, b));
+    // Expected, per texel centre: the first triangle whose closed UV triangle holds it.
+    std::vector<DVec3> want(std::size_t(n) * n, DVec3(0));
+    std::vector<char> covered(want.size(), 0);
+    for (std::size_t t = 0; t < low.triangles.size(); ++t) {
+        const DVec2 a(low.uv(t, 0)), b(low.uv(t, 1)), c(low.uv(t, 2));
+        const double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        if (area == 0) continue;
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) {
+                const DVec2 p((x + 0.5) / n, 1.0 - (y + 0.5) / n);
+                const double w1 = ((p.x - a.x) * (c.y - a.y) - (p.y - a.y) * (c.x - a.x)) / area;
+                const double w2 = ((b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x)) / area;
+                const double w0 = 1 - w1 - w2;
+                const std::size_t i = std::size_t(y) * n + x;
+                if (covered[i] || w0 < -1e-12 || w1 < -1e-12 || w2 < -1e-12) continue;
+                covered[i] = 1;
+                want[i] = glm::normalize(w0 * DVec3(low.normal(t, 0)) + w1 * DVec3(low.normal(t, 1)) +
+                                         w2 * DVec3(low.normal(t, 2)));
+            }
+    }
+    int compared = 0, coverage_mismatch = 0;
+    double worst_height = 0, worst_rays = 0;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * n + x;
+            coverage_mismatch += covered[i] != (from_height.texel_state[i] == TexelState::Baked);
+            if (!covered[i] || from_height.texel_state[i] != TexelState::Baked) continue;
+            auto at = [&](const Image& m) { return DVec3(m.at(x, y, 0), m.at(x, y, 1), m.at(x, y, 2)); };
+            worst_height = std::max(worst_height, angle_deg(at(from_height.object), want[i]));
+            if (from_rays.texel_state[i] == TexelState::Baked)
+                worst_rays = std::max(worst_rays, angle_deg(at(from_rays.object), want[i]));
             ++compared;
         }
-    EXPECT_GT(compared, 96 * 96 * 8 / 10);
-    EXPECT_LT(worst, 1e-3) << "max angle between the two object maps, degrees";
+    std::printf("curved low poly: %d texels, max %.2g deg (height-map path), %.2g deg (ray bake)\n", compared,
+                worst_height, worst_rays);
+    EXPECT_EQ(coverage_mismatch, 0);  // the top-left rule only decides between triangles
+    EXPECT_GT(compared, n * n * 8 / 10);
+    // Float output of double arithmetic: measured 2.5e-6 / 4.6e-6 deg; bound 3e-5 (6.5x).
+    EXPECT_LT(worst_height, 3e-5);
+    EXPECT_LT(worst_rays, 3e-5);
 }
