@@ -69,6 +69,30 @@ const DemoAsset& asset(const std::string& name) {
     return *slot;
 }
 
+// Texel centres of a size x size map inside at least one of the mesh's (closed) UV
+// triangles, counted here from the UV layout (not by the baker's rasterizer): the texels a
+// bake must cover. On the UV sphere no centre lies on an island's outline.
+int64_t covered_texel_centres(const Mesh& m, int size) {
+    std::vector<char> hit(std::size_t(size) * size, 0);
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+        const DVec2 a(m.uv(t, 0)), b(m.uv(t, 1)), c(m.uv(t, 2));
+        const double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        if (area == 0) continue;
+        const double lo_u = std::min({a.x, b.x, c.x}), hi_u = std::max({a.x, b.x, c.x});
+        const double lo_v = std::min({a.y, b.y, c.y}), hi_v = std::max({a.y, b.y, c.y});
+        for (int y = std::max(0, int((1 - hi_v) * size) - 1); y < std::min(size, int((1 - lo_v) * size) + 1); ++y)
+            for (int x = std::max(0, int(lo_u * size) - 1); x < std::min(size, int(hi_u * size) + 1); ++x) {
+                const DVec2 p((x + 0.5) / size, 1.0 - (y + 0.5) / size);
+                const double w1 = ((p.x - a.x) * (c.y - a.y) - (p.y - a.y) * (c.x - a.x)) / area;
+                const double w2 = ((b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x)) / area;
+                if (w1 >= 0 && w2 >= 0 && w1 + w2 <= 1) hit[std::size_t(y) * size + x] = 1;
+            }
+    }
+    int64_t n = 0;
+    for (char h : hit) n += h;
+    return n;
+}
+
 // What a shader reconstructs from a stored tangent-space value v at the texel's own
 // low-poly point: MikkTSpace normalize(v.x T + v.y B + v.z N) with the interpolated,
 // unnormalized T and N and B = sign cross(N, T); normal-only: the seed's frame.
@@ -186,7 +210,7 @@ TEST(RayBake, BumpySphereMikkTSpaceAt512) {
     EXPECT_EQ(pn.reference_misses, 0);
     EXPECT_EQ(pn.stats.sample_misses, 0);
     EXPECT_EQ(pn.stats.refine_fallbacks, 0);
-    EXPECT_EQ(pn.tangent.n, 246784);  // covered texels of the UV sphere at 512^2
+    EXPECT_EQ(pn.tangent.n, covered_texel_centres(asset("bumpy-sphere").low, 512));
     // Issue 3: mean <= 0.12, p99 <= 0.5 degrees (Blender 3.4: 0.106 / 0.46). Measured:
     // pn 0.0014 / 0.0072 / max 0.0231, flat 0.0111 / 0.0309 / 0.0461.
     EXPECT_LT(pn.tangent.mean, 0.0017);

@@ -253,35 +253,44 @@ std::vector<Vec3> relief_field_normals() {
 
 }  // namespace
 
-// The per-channel-depth figures of docs/maps.md (2^20 normals), within +-3%: tight both
-// ways, so a change to an encoding or to the storage model shows.
+// The measured errors (2^20 normals) against figures from outside this code: the session
+// computation [M4] of anchors-methods.md (4 M random directions, round-to-nearest, given to 3
+// digits) for the 8-bit two-channel encodings and rgb 8 x 3; rgb over the sphere has the
+// hemisphere's statistics (the 8-bit grid is symmetric under z -> -z); 16 bits scale the 8-bit
+// figures by the step ratio 255 / 65535 (quantization errors this small are linear in the
+// step). Means within 1 % (M4's rounding: +-0.3 %); maxima from 0.98 to 1.005 x M4's (a random
+// sample's maximum grows with the sample count: 2^20 here, 4 M there). Half: no external
+// figure; a regression pin (the docs/maps.md table, +-3 %) whose storage model
+// HalfRoundingMatchesExr checks against real EXR files.
 TEST(NormalEncoding, MeasuredErrorBounds) {
     using S = ChannelStorage;
-    struct Row { NormalEncoding e; bool tangent; S st; double mean, max; };
-    const Row rows[] = {
-        {NormalEncoding::Rgb, true, S::unorm(8), 0.16979, 0.38657},
-        {NormalEncoding::Polar, true, S::unorm(8), 0.30350, 0.72579},
-        {NormalEncoding::Octahedral, true, S::unorm(8), 0.23910, 0.54746},
-        {NormalEncoding::Rgb, true, S::unorm(16), 0.00066, 0.0015},
-        {NormalEncoding::Polar, true, S::unorm(16), 0.00118, 0.0028},
-        {NormalEncoding::Octahedral, true, S::unorm(16), 0.00093, 0.0021},
-        {NormalEncoding::Rgb, true, S::half(), 0.0177, 0.0478},
-        {NormalEncoding::Polar, true, S::half(), 0.0253, 0.0879},
-        {NormalEncoding::Octahedral, true, S::half(), 0.0203, 0.0681},
-        {NormalEncoding::Rgb, false, S::unorm(8), 0.16970, 0.38600},
-        {NormalEncoding::Polar, false, S::unorm(8), 0.35480, 0.78640},
-        {NormalEncoding::Octahedral, false, S::unorm(8), 0.33530, 0.94490},
-        {NormalEncoding::Rgb, false, S::unorm(16), 0.00066, 0.0015},
-        {NormalEncoding::Polar, false, S::unorm(16), 0.00138, 0.0031},
-        {NormalEncoding::Octahedral, false, S::unorm(16), 0.00131, 0.0037},
-        {NormalEncoding::Rgb, false, S::half(), 0.0157, 0.0474},
-        {NormalEncoding::Polar, false, S::half(), 0.0311, 0.0977},
-        {NormalEncoding::Octahedral, false, S::half(), 0.0296, 0.1178},
+    struct M4 { NormalEncoding e; bool tangent; double mean, max; };
+    const M4 m4[] = {
+        {NormalEncoding::Rgb, true, 0.170, 0.387},        {NormalEncoding::Polar, true, 0.304, 0.727},
+        {NormalEncoding::Octahedral, true, 0.239, 0.548}, {NormalEncoding::Rgb, false, 0.170, 0.387},
+        {NormalEncoding::Polar, false, 0.355, 0.788},     {NormalEncoding::Octahedral, false, 0.336, 0.951},
     };
-    for (const Row& r : rows) {
-        const EncodingError m = measure(r.e, r.tangent, {r.st});
-        const std::string what = std::string(to_string(r.e)) + (r.tangent ? " tangent " : " object ") +
-                                 (r.st.kind == S::Kind::Half ? "half" : std::to_string(r.st.bits));
+    const double step16 = 255.0 / 65535.0;
+    for (const M4& r : m4) {
+        const std::string what = std::string(to_string(r.e)) + (r.tangent ? " tangent" : " object");
+        const EncodingError e8 = measure(r.e, r.tangent, {S::unorm(8)});
+        EXPECT_NEAR(e8.mean_deg, r.mean, 0.01 * r.mean) << what << " 8-bit";
+        EXPECT_GE(e8.max_deg, 0.98 * r.max) << what << " 8-bit";
+        EXPECT_LE(e8.max_deg, 1.005 * r.max) << what << " 8-bit";
+        const EncodingError e16 = measure(r.e, r.tangent, {S::unorm(16)});
+        EXPECT_NEAR(e16.mean_deg, r.mean * step16, 0.02 * r.mean * step16) << what << " 16-bit";
+        EXPECT_GE(e16.max_deg, 0.96 * r.max * step16) << what << " 16-bit";
+        EXPECT_LE(e16.max_deg, 1.02 * r.max * step16) << what << " 16-bit";
+    }
+    struct Pin { NormalEncoding e; bool tangent; double mean, max; };
+    const Pin half[] = {
+        {NormalEncoding::Rgb, true, 0.0177, 0.0478},       {NormalEncoding::Polar, true, 0.0253, 0.0879},
+        {NormalEncoding::Octahedral, true, 0.0203, 0.0681}, {NormalEncoding::Rgb, false, 0.0157, 0.0474},
+        {NormalEncoding::Polar, false, 0.0311, 0.0977},    {NormalEncoding::Octahedral, false, 0.0296, 0.1178},
+    };
+    for (const Pin& r : half) {
+        const EncodingError m = measure(r.e, r.tangent, {S::half()});
+        const std::string what = std::string(to_string(r.e)) + (r.tangent ? " tangent" : " object") + " half";
         EXPECT_NEAR(m.mean_deg, r.mean, 0.03 * r.mean) << what;
         EXPECT_NEAR(m.max_deg, r.max, 0.03 * r.max) << what;
     }

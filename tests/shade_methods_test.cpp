@@ -217,19 +217,25 @@ TEST(ShadeMethods, RsqrtNewtonIsNearlyExact) {
     EXPECT_LT(worst, 3e-7);  // rsqrtps (<= 1.5 2^-12) squared by one Newton step (anchors 1c: 1.99e-7)
 }
 
-TEST(ShadeMethods, BarycentricPatchAgreesWithTheMeshStage) {
+TEST(ShadeMethods, BarycentricPatchIsTheDocumentedFormula) {
+    // The batch evaluation against docs/shade.md's formula written out here:
+    // N(c) = sum N_i c_i (2 c_i - 1) + M_12 c_1 c_2 + M_23 c_2 c_3 + M_31 c_3 c_1,
+    // M_ij = 4 (N_i + N_j) q(N_i . N_j), q = 0.10275 c^2 - 0.306 c + 0.70475 (barycentric) or
+    // 0.103 c^2 - 0.306 c + 0.705 (barycentric-printed), not normalized.
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(0, 1);
+    double worst = 0;
     for (int t = 0; t < 50; ++t) {
         const Vec3 c0 = random_unit(rng);
         std::array<Vec3, 3> n = {c0, glm::normalize(c0 + 0.2f * random_unit(rng)),
                                  glm::normalize(c0 + 0.2f * random_unit(rng))};
         for (UnitVectorMethod m : {UnitVectorMethod::Barycentric, UnitVectorMethod::BarycentricPrinted}) {
-            const QuadraticNormalPatch q = make_quadratic_patch(m, n);
-            const NormalPatch ref = make_normal_patch(m == UnitVectorMethod::Barycentric
-                                                          ? NormalInterpolation::BarycentricUnrounded
-                                                          : NormalInterpolation::BarycentricPrinted,
-                                                      n, {Vec3(0), Vec3(0), Vec3(0)});
+            const bool printed = m == UnitVectorMethod::BarycentricPrinted;
+            auto q = [&](double c) { return printed ? 0.103 * c * c - 0.306 * c + 0.705 : 0.10275 * c * c - 0.306 * c + 0.70475; };
+            auto M = [&](int i, int j) {
+                return 4.0 * (DVec3(n[i]) + DVec3(n[j])) * q(glm::dot(DVec3(n[i]), DVec3(n[j])));
+            };
+            const QuadraticNormalPatch patch = make_quadratic_patch(m, n);
             std::vector<float> a(16), b(16), c(16);
             for (int i = 0; i < 16; ++i) {
                 a[i] = u(rng);
@@ -237,10 +243,18 @@ TEST(ShadeMethods, BarycentricPatchAgreesWithTheMeshStage) {
                 c[i] = 1 - a[i] - b[i];
             }
             SpanOut o(16);
-            eval_patch_batch(q, a.data(), b.data(), c.data(), 16, o.arrays());
-            for (int i = 0; i < 16; ++i) EXPECT_LT(glm::length(o.at(i) - ref.eval(a[i], b[i], c[i])), 1e-6f);
+            eval_patch_batch(patch, a.data(), b.data(), c.data(), 16, o.arrays());
+            for (int i = 0; i < 16; ++i) {
+                const double w[3] = {a[i], b[i], c[i]};
+                DVec3 want(0);
+                for (int k = 0; k < 3; ++k) want += DVec3(n[k]) * w[k] * (2 * w[k] - 1);
+                want += M(0, 1) * w[0] * w[1] + M(1, 2) * w[1] * w[2] + M(2, 0) * w[2] * w[0];
+                worst = std::max(worst, glm::length(DVec3(o.at(i)) - want));
+            }
         }
     }
+    std::printf("barycentric patch vs the formula: max %.3g\n", worst);
+    EXPECT_LT(worst, 1e-6);  // float evaluation of terms of size ~1: measured 1.5e-7 (7x)
     EXPECT_TRUE(barycentric_triangle_valid({tilted(0), tilted(29), tilted(15)}));
     EXPECT_FALSE(barycentric_triangle_valid({tilted(0), tilted(31), tilted(15)}));
 }

@@ -3,6 +3,12 @@
 // specular exponent 32. Bounds are the measured NMSE x 1.3; `claim` records whether the
 // seed's figure (digest 7: NMSE < 1e-4 for unit vectors and texturing, <= 2e-4 for the
 // perturbed BRDF) holds here, and the test checks that verdict too (docs/shade.md).
+//
+// The NMSE figures are regression pins: an image NMSE of an approximation has no closed form.
+// What makes them mean something is checked independently elsewhere: the reference renderer
+// against the shading model (ShadeAnalytic), each method's formula and error against its
+// closed form or the digest's figures (ShadeMethods), the maps against the analytic surfaces
+// (RayBake, BakeAnalytic).
 #include "mesh/assets.h"
 #include "shade/compare.h"
 #include "shade/demo_scenes.h"
@@ -160,6 +166,9 @@ TEST(ShadeRender, TangentTransformsOnNormalOnlyMaps) {
     };
     for (const Case& c : cases) check(c, TangentFrame::NormalOnly);
     // N near +-z (the sphere's pole, the plane everywhere) uses the reference frame, counted.
+    // 28: a regression pin (the samples whose interpolated normal falls within 1.1 deg of the
+    // pole depend on the rasterization of the pole fans); ShadeMethods.TangentTransforms*
+    // checks the range test itself, and the plane below (every sample) is derived.
     EXPECT_EQ(measure(demo("bumpy-sphere", TangentFrame::NormalOnly).scene, "reference,tangent=cartesian")
                   .counters.tangent.fallback_samples,
               28);
@@ -187,11 +196,32 @@ TEST(ShadeRender, ReliefMethodsAgainstTheirReferences) {
         {"plane", "reference,relief=steep", 2.487e-05, 0},
     };
     for (const Case& c : cases) check(c);
-    // On the demo framing 41 % of the plane is seen at more than 60 deg from its normal:
-    // there the seed's parallax is computed with pom.
-    const Measured p = measure(demo("plane").scene, "reference,relief=parallax");
-    EXPECT_EQ(p.counters.relief.fallback_samples, 13306);
-    EXPECT_EQ(p.counters.relief.samples, 32224);
+    // Where the seed's parallax hands samples to pom: those seen at more than 60 deg from the
+    // plane's normal. Both counts derived here from the render's camera: every sample centre's
+    // ray meets z = 0 inside [-1, 1]^2 (a shaded sample), and V.z < cos 60 deg there (grazing).
+    ShadeSettings ps = test_settings();
+    ps.methods = parse_method_set("reference,relief=parallax");
+    const ShadeResult pr = render(demo("plane").scene, ps);
+    const int ws = ps.width_px * ps.supersampling, hs = ps.height_px * ps.supersampling;
+    const DVec3 eye(pr.camera.eye), fwd = glm::normalize(DVec3(pr.camera.target) - eye);
+    const DVec3 right = glm::normalize(glm::cross(fwd, DVec3(pr.camera.up))), up = glm::cross(right, fwd);
+    const double focal = 0.5 * hs / std::tan(0.5 * pr.camera.fov_y_deg * kPi / 180);
+    int64_t on_plane = 0, grazing = 0;
+    for (int y = 0; y < hs; ++y)
+        for (int x = 0; x < ws; ++x) {
+            const DVec3 d = fwd + (x + 0.5 - 0.5 * ws) / focal * right + (0.5 * hs - (y + 0.5)) / focal * up;
+            const double t = -eye.z / d.z;
+            const DVec3 P = eye + t * d;
+            if (!(t > 0) || std::abs(P.x) > 1 || std::abs(P.y) > 1) continue;
+            ++on_plane;
+            grazing += glm::normalize(eye - P).z < 0.5;
+        }
+    std::printf("plane parallax: %lld of %lld samples grazing (derived), %lld of %lld (counted)\n",
+                static_cast<long long>(grazing), static_cast<long long>(on_plane),
+                static_cast<long long>(pr.counters.relief.fallback_samples),
+                static_cast<long long>(pr.counters.relief.samples));
+    EXPECT_EQ(pr.counters.relief.samples, on_plane);
+    EXPECT_EQ(pr.counters.relief.fallback_samples, grazing);
 }
 
 TEST(ShadeRender, DefaultMethodsAndCountersOnTheDemoScenes) {
@@ -210,6 +240,8 @@ TEST(ShadeRender, DefaultMethodsAndCountersOnTheDemoScenes) {
         EXPECT_EQ(c.brdf_fallback_samples, 0) << name;
     }
     // The additive method's step budget is exceeded on the minified spans near the silhouettes.
+    // 187: a regression pin (span lengths follow the rasterization); the budget rule itself is
+    // checked on constructed spans in ShadeMethods.TexcoordFallbacksOutsideTheirRanges.
     EXPECT_EQ(measure(demo("bumpy-sphere").scene, "reference,texcoord=additive").counters.texcoord.fallback_spans, 187);
 }
 

@@ -225,10 +225,11 @@ TEST(Subdivision, ToleranceMetWithMeasuredErrors) {
     struct Expect {
         double tol;
         std::size_t max_tris;
-        double max_facet_deg, max_position;
+        double max_facet_deg, max_position, facet_vs_sphere;
     };
-    // Measured: tolerance -> triangles, max facet error, max position error (x ~1.1).
-    const Expect expect[] = {{8.0, 1170, 10.6, 0.0156}, {2.0, 15400, 5.43, 0.0073}};
+    // Measured: tolerance -> triangles, max facet error, max position error (x ~1.1), and the
+    // facet deviation from the sphere at the criterion's points (x1.05, below).
+    const Expect expect[] = {{8.0, 1170, 10.6, 0.0156, 10.1}, {2.0, 15400, 5.43, 0.0073, 5.19}};
     std::size_t previous = 0;
     for (const Expect& e : expect) {
         SubdivisionOptions o;
@@ -242,6 +243,35 @@ TEST(Subdivision, ToleranceMetWithMeasuredErrors) {
         EXPECT_LE(out.triangle_count(), e.max_tris) << "tolerance " << e.tol;
         EXPECT_GT(out.triangle_count(), previous);
         previous = out.triangle_count();
+        // The deviation measured here, not read from the report: at each output triangle's
+        // corners, edge midpoints and four interior points (the criterion's points,
+        // docs/subdivision.md), the flat facet's normal and the Phong interpolation of its
+        // vertex normals against the exact sphere normal there. The criterion compares with
+        // the root triangle's curved patch, which on the coarse 8 x 4 sphere is not the sphere
+        // (Vlachos' interior point): the facet gap to the sphere stays above the tolerance,
+        // measured 9.60 / 4.94 deg at tolerance 8 / 2 (shading 0.38 / 0.38); bounds x1.05.
+        // A criterion that measured half the facet angle stops at twice the tolerance (a facet
+        // gap of ~9.6 deg at tolerance 2), far beyond.
+        double facet = 0, shading = 0;
+        const double pts[10][3] = {{1, 0, 0},       {0, 1, 0},       {0, 0, 1},       {0.5, 0.5, 0},
+                                   {0, 0.5, 0.5},   {0.5, 0, 0.5},   {1. / 3, 1. / 3, 1. / 3},
+                                   {4. / 6, 1. / 6, 1. / 6}, {1. / 6, 4. / 6, 1. / 6}, {1. / 6, 1. / 6, 4. / 6}};
+        for (std::size_t t = 0; t < out.triangles.size(); ++t) {
+            const DVec3 p0(out.position(t, 0)), p1(out.position(t, 1)), p2(out.position(t, 2));
+            const DVec3 fn = glm::cross(p1 - p0, p2 - p0);
+            for (int k = 0; k < 10; ++k) {
+                const double* c = pts[k];
+                const DVec3 exact = glm::normalize(c[0] * p0 + c[1] * p1 + c[2] * p2);
+                facet = std::max(facet, angle_deg(fn, exact));
+                const DVec3 phong = c[0] * DVec3(out.normal(t, 0)) + c[1] * DVec3(out.normal(t, 1)) +
+                                    c[2] * DVec3(out.normal(t, 2));
+                shading = std::max(shading, angle_deg(phong, exact));
+            }
+        }
+        std::printf("tolerance %g: %zu triangles, facet %.3f deg, shading %.3f deg against the sphere\n", e.tol,
+                    out.triangle_count(), facet, shading);
+        EXPECT_LT(facet, e.facet_vs_sphere) << "tolerance " << e.tol;
+        EXPECT_LT(shading, 0.5) << "tolerance " << e.tol;
         const SurfaceError err = measure_surface_error(out, truth, 8);
         EXPECT_LT(err.max_facet_deg, e.max_facet_deg) << "tolerance " << e.tol;
         EXPECT_LT(err.max_position, e.max_position) << "tolerance " << e.tol;
