@@ -422,7 +422,7 @@ TEST(RayBake, SupersamplingCageAndBackfaces) {
         worst_cage = std::max(worst_cage, angle_deg(Vec3(p[0], p[1], p[2]), Vec3(q[0], q[1], q[2])));
     }
     std::printf("cage vs auto-cage: worst difference %.6f deg\n", worst_cage);
-    EXPECT_LT(worst_cage, 0.001);
+    EXPECT_LT(worst_cage, 5e-5);  // measured 6e-6 deg (8x): the cage's and the auto-cage's rays land ~1e-7 apart
 
     // Inside-out high poly: only back faces on every segment; they are used, and counted.
     Mesh flipped = a.high;
@@ -678,9 +678,12 @@ TEST(BakeCommand, WritesTheRequestedMapsAndASummary) {
     EXPECT_EQ(h.width, 64);
     EXPECT_EQ(h.height, 32);
     const Vec3 want = glm::normalize(Vec3(-0.125f, 0.0f, 1.0f));
+    // The 16-bit PNG's rounding of the heights x / 64 is all that remains: measured 1.1e-4 deg
+    // (docs/maps.md, PlaneIsExactToTheBorder: 1.2e-4); bound 5e-4 here and below (4.5x).
+    constexpr double kOwnSize = 5e-4;
     for (int x = 0; x < 64; x += 5) {
         const Vec3 got = decode_normal(NormalEncoding::Rgb, true, h.texel(x, 16));
-        EXPECT_LT(angle_deg(got, want), 0.01) << x;
+        EXPECT_LT(angle_deg(got, want), kOwnSize) << x;
     }
     EXPECT_TRUE(fs::exists(hdir / "h_cosine.exr"));
     EXPECT_NE(h.attribute(kMetaOptions).find("source-size=64x32 size=64x32 resample=none"), std::string::npos)
@@ -693,6 +696,8 @@ TEST(BakeCommand, WritesTheRequestedMapsAndASummary) {
         EXPECT_EQ(rc4, 0) << text4;
         const Image r = read_image(hdir / "r.exr");
         EXPECT_EQ(std::to_string(r.width) + "x" + std::to_string(r.height), size);
+        // Resampled: measured max 0.0059 (128x64, 100x7) and 0.0029 deg (32x16), the float
+        // arithmetic of OIIO's warp on the 16-bit heights; bound 0.01 (1.7x).
         for (int y = 0; y < r.height; ++y)
             for (int x = 0; x < r.width; ++x) {
                 const Vec3 got = decode_normal(NormalEncoding::Rgb, true, r.texel(x, y));
@@ -717,19 +722,19 @@ TEST(BakeCommand, WritesTheRequestedMapsAndASummary) {
     EXPECT_NE(text5.find("--scale 8 texels from"), std::string::npos) << text5;
     const Image t = read_image(hdir / "t.exr");
     for (int x = 0; x < 64; x += 7)
-        EXPECT_LT(angle_deg(decode_normal(NormalEncoding::Rgb, true, t.texel(x, 16)), want), 0.01) << x;
+        EXPECT_LT(angle_deg(decode_normal(NormalEncoding::Rgb, true, t.texel(x, 16)), want), kOwnSize) << x;
     const auto [rc6, text6] = run("--height " + hdir / "tagged.png" + " --scale 16 -o " + hdir / "t16.exr" +
                                   " --depth float");
     EXPECT_EQ(rc6, 0) << text6;
     const Vec3 want16 = glm::normalize(Vec3(-0.25f, 0.0f, 1.0f));
     EXPECT_LT(angle_deg(decode_normal(NormalEncoding::Rgb, true, read_image(hdir / "t16.exr").texel(30, 16)), want16),
-              0.01);
+              2 * kOwnSize);  // twice the slope: twice the heights' rounding
     const auto [rc7, text7] = run("--height " + hdir / "ramp.png" + " -o " + hdir / "u.exr" + " --depth float");
     EXPECT_EQ(rc7, 0) << text7;
     EXPECT_NE(text7.find("--scale 1 (a stored 1.0 is one texel high)"), std::string::npos) << text7;
     const Vec3 want1 = glm::normalize(Vec3(-1.0f / 64, 0.0f, 1.0f));
     EXPECT_LT(angle_deg(decode_normal(NormalEncoding::Rgb, true, read_image(hdir / "u.exr").texel(30, 16)), want1),
-              0.01);
+              kOwnSize);
 
     // --alpha: a coverage channel, 1 inside the island, 0 in the padding (EXR keeps it as is).
     const auto [rc3, text3] = run(in / "low.obj" + " --high " + in / "high.ply" + " -o " + out / "a.exr" +

@@ -104,7 +104,8 @@ TEST(CosineMap, InverseRoundTrip) {
     const std::vector<Vec3> n = random_unit_normals(512 * 256, true, 11);
     const Image normals = normal_image(n, 512);
     const Image c = make_cosine_map(normals);
-    EXPECT_LT(max_angle(normals, normals_from_cosine_map(c)), 1e-4);
+    const double ef = max_angle(normals, normals_from_cosine_map(c));
+    EXPECT_LT(ef, 5e-5);  // float storage of the four channels: measured 5.9e-6 deg (8.5x)
     const double e8 = max_angle(normals, normals_from_cosine_map(stored(c, ChannelStorage::unorm(8))));
     const double e16 = max_angle(normals, normals_from_cosine_map(stored(c, ChannelStorage::unorm(16))));
     const double eh = max_angle(normals, normals_from_cosine_map(stored(c, ChannelStorage::half())));

@@ -70,7 +70,10 @@ TEST(ShadeMaps, ForeignSixteenBitMapRendersWithTheDefaults) {
     const Texture mem(f.asset.normals, 3);
     const Mesh mesh = load_mesh(f.mesh);
     const ShadeScene a = make_shade_scene(mesh, &m.texture, m.info), b = make_shade_scene(f.asset.mesh, &mem, f.asset.info);
-    EXPECT_LT(nmse_rgb(render(a, small()).image, render(b, small()).image), 1e-9);
+    const double foreign = nmse_rgb(render(a, small()).image, render(b, small()).image);
+    // 16-bit quantization of the normals (0.0016 deg mean) in the image: measured 4.7e-11;
+    // bound 3e-10 (6x).
+    EXPECT_LT(foreign, 3e-10);
     // A DirectX-green copy read with --green dx gives the same normals.
     Image dx = read_image(f.map);
     for (int y = 0; y < dx.height; ++y)

@@ -131,7 +131,9 @@ TEST(ShadeMethods, UnitVectorSpanMethodsAgainstExactNormalization) {
     // Span of 101 samples between unit ends 40 deg apart; worst length error per method.
     const Vec3 a = tilted(0), b = tilted(40);
     const int n = 101;
-    auto worst = [&](UnitVectorMethod m) {
+    // Direction: the exact-length methods measured 5.3e-6 deg (bound 4e-5, 7.5x); formula (1) and
+    // the dichotomy variants 8.5e-4 (float drift of their recurrences; bound 1e-3).
+    auto worst = [&](UnitVectorMethod m, double angle_bound = 4e-5) {
         SpanOut o(n);
         UnitVectorCounters c;
         unit_vectors_along_span(m, a, b, n, o.arrays(), c);
@@ -141,18 +143,18 @@ TEST(ShadeMethods, UnitVectorSpanMethodsAgainstExactNormalization) {
             w = std::max(w, std::abs(static_cast<double>(glm::length(o.at(i))) - 1.0));
             ang = std::max(ang, angle_deg(o.at(i), exact));
         }
-        EXPECT_LT(ang, 1e-3) << to_string(m) << ": only the length may err";
+        EXPECT_LT(ang, angle_bound) << to_string(m) << ": only the length may err";
         return w;
     };
     EXPECT_LT(worst(UnitVectorMethod::Exact), 1e-6);
     EXPECT_LT(worst(UnitVectorMethod::Linear), 1e-6);
     EXPECT_LT(worst(UnitVectorMethod::RsqrtNewton), 1e-6);
-    EXPECT_NEAR(worst(UnitVectorMethod::Formula1), 0.0033, 0.0003);  // K down to cos^2(20) = 0.883
+    EXPECT_NEAR(worst(UnitVectorMethod::Formula1, 1e-3), 0.0033, 0.0003);  // K down to cos^2(20) = 0.883
     // Neighbour cosines are ~1 here: printed q errs 0.40 %, unrounded 0.35 % (digest 10.3).
-    EXPECT_NEAR(worst(UnitVectorMethod::DichotomyPrinted), 0.0040, 0.0001);
-    EXPECT_NEAR(worst(UnitVectorMethod::DichotomyUnrounded), 0.0030, 0.0001);
+    EXPECT_NEAR(worst(UnitVectorMethod::DichotomyPrinted, 1e-3), 0.0040, 0.0001);
+    EXPECT_NEAR(worst(UnitVectorMethod::DichotomyUnrounded, 1e-3), 0.0030, 0.0001);
     // Simple average between neighbours 0.8 deg apart: 1 - cos(0.4 deg) = 2.4e-5.
-    EXPECT_NEAR(worst(UnitVectorMethod::DichotomyAverage), 2.4e-5, 0.3e-5);
+    EXPECT_NEAR(worst(UnitVectorMethod::DichotomyAverage, 1e-3), 2.4e-5, 0.3e-5);
 }
 
 TEST(ShadeMethods, DichotomyFactorsMatchDigest10_3) {
@@ -327,7 +329,7 @@ TEST(ShadeMethods, TangentTransformsAreTheReferenceRotation) {
     // A proper rotation (det +1), not the printed mirror: cross products are preserved.
     const Vec3 n = glm::normalize(Vec3(0.3f, -0.5f, 0.6f)), a = random_unit(rng), b = random_unit(rng);
     const Vec3 ta = tangent_from_object_cartesian(n, a), tb = tangent_from_object_cartesian(n, b);
-    EXPECT_LT(glm::length(glm::cross(ta, tb) - tangent_from_object_cartesian(n, glm::cross(a, b))), 1e-5f);
+    EXPECT_LT(glm::length(glm::cross(ta, tb) - tangent_from_object_cartesian(n, glm::cross(a, b))), 5e-7f);  // 6.7e-8
     // Near the pole: counted fallback to the reference frame, and the result stays exact.
     std::vector<float> nx = {0, 0.3f}, ny = {0.001f, 0.2f}, nz = {std::sqrt(1 - 1e-6f), std::sqrt(1 - 0.13f)};
     std::vector<float> lx = {0.5f, 0.5f}, ly = {0.5f, 0.5f}, lz = {0.7071f, 0.7071f}, ox(2), oy(2), oz(2);
@@ -339,6 +341,7 @@ TEST(ShadeMethods, TangentTransformsAreTheReferenceRotation) {
         EXPECT_EQ(c.fallback_samples, 1) << to_string(t);
         for (int i = 0; i < 2; ++i) {
             const Vec3 ref = normal_only_frame(Vec3(nx[i], ny[i], nz[i])).to_local(Vec3(lx[i], ly[i], lz[i]));
+            // measured 3e-8..9e-8, polar away from the pole 6.8e-6 (float sin/cos of its angles)
             EXPECT_LT(glm::length(Vec3(ox[i], oy[i], oz[i]) - ref), 1e-5f) << to_string(t) << " " << i;
         }
     }
@@ -459,7 +462,8 @@ TEST(ShadeMethods, TexcoordFallbacksOutsideTheirRanges) {
     // Depth ratio 3 across the span (> 1.25): quadratic and Bezier compute it exactly.
     for (TexcoordMethod m : {TexcoordMethod::Quadratic, TexcoordMethod::Bezier}) {
         TexcoordCounters c;
-        EXPECT_LT(max_texel_error(m, perspective_span(3, 1, 64), c, o), 1e-3) << to_string(m);
+        // The exact division in float, u over 256 texels: measured 3.3e-5 texel; bound 2e-4 (6x).
+        EXPECT_LT(max_texel_error(m, perspective_span(3, 1, 64), c, o), 2e-4) << to_string(m);
         EXPECT_EQ(c.fallback_spans, 1) << to_string(m);
         EXPECT_EQ(c.fallback_samples, 64) << to_string(m);
     }
@@ -469,7 +473,7 @@ TEST(ShadeMethods, TexcoordFallbacksOutsideTheirRanges) {
     // (bound 0.6-1.1 texel: all exact); pieces of 8 about 32 (bound 0.15-0.3: 2 of 8 exact).
     {
         TexcoordCounters c;
-        EXPECT_LT(max_texel_error(TexcoordMethod::Span16, perspective_span(1.25, 1, 64), c, o), 1e-3);
+        EXPECT_LT(max_texel_error(TexcoordMethod::Span16, perspective_span(1.25, 1, 64), c, o), 1e-4);  // 1.4e-5
         EXPECT_EQ(c.fallback_spans, 4);
         TexcoordCounters c8;
         EXPECT_LT(max_texel_error(TexcoordMethod::Span8, perspective_span(1.25, 1, 64), c8, o), 0.25);
@@ -488,7 +492,7 @@ TEST(ShadeMethods, TexcoordFallbacksOutsideTheirRanges) {
     // Bezier without perspective (equal end depths) is linear, and exact.
     {
         TexcoordCounters c;
-        EXPECT_LT(max_texel_error(TexcoordMethod::Bezier, perspective_span(1.0, 1, 64), c, o), 1e-3);
+        EXPECT_LT(max_texel_error(TexcoordMethod::Bezier, perspective_span(1.0, 1, 64), c, o), 1.5e-4);  // 1.9e-5
         EXPECT_EQ(c.degenerate_spans, 1);
         EXPECT_EQ(c.fallback_spans, 0);
     }
