@@ -404,7 +404,7 @@ TEST(RayBake, SupersamplingCageAndBackfaces) {
             EXPECT_EQ(nine.coverage.pixels[i], 1.0f) << x << "," << y;
             ++full;
         }
-    EXPECT_GT(full, 13500);  // measured 13,860
+    EXPECT_EQ(full, (119 - 9) * (127 - 1));  // every texel of the window: no texel missed or uncovered
     std::printf("3x3 samples vs 1: worst difference %.3f deg\n", worst);
     EXPECT_LT(worst, 0.07);  // measured 0.051: the box filter over a texel of a smooth sphere
 

@@ -368,6 +368,8 @@ TEST(CliExit, VersionAndEveryExitCode) {
     write_ply(dir / "high.ply", make_cube_sphere(8));
     std::ofstream(dir / "broken.obj") << "v 0 0 0\nv 1 0 0\nf 1 2 7\n";
     const std::string low = dir.quoted("low.obj"), high = dir.quoted("high.ply");
+    // (Bake's and shade's bad option values, missing maps and directories: BakeCommand,
+    // ShadeMaps; compare's own codes: CliJson.)
     struct Case {
         std::string args;
         int status;
@@ -377,19 +379,14 @@ TEST(CliExit, VersionAndEveryExitCode) {
     const Case cases[] = {
         // 2: usage
         {"frobnicate", 2, "subcommand"},
-        {"bake " + low + " --high " + high + " -o " + dir.quoted("a.png") + " --size 0", 2, "--size"},
-        {"bake " + low + " --high " + high + " -o " + dir.quoted("a.png") + " --maps nope", 2, "unknown map 'nope'"},
-        {"shade " + low + " -o " + dir.quoted("a.png") + " --method unit=nope", 2, "nope"},
         {"mesh subdivide " + low + " " + dir.quoted("o.obj"), 2, "--tolerance"},
         {"info", 2, "meshes"},
         // 3: unreadable or malformed input, named
         {"info " + dir.quoted("none.obj"), 3, "none.obj"},
         {"info " + dir.quoted("broken.obj"), 3, "broken.obj"},
         {"bake " + dir.quoted("none.obj") + " --high " + high + " -o " + dir.quoted("a.png"), 3, "none.obj"},
-        {"shade " + low + " --normal-map " + dir.quoted("none.png") + " -o " + dir.quoted("a.png"), 3, "none.png"},
         {"mesh subdivide " + dir.quoted("broken.obj") + " " + dir.quoted("o.obj") + " --tolerance 4", 3, "broken.obj"},
         // 4: output not writable
-        {"bake " + low + " --high " + high + " --size 16 -o " + missing_dir, 4, "no/such/dir"},
         {"shade " + low + " --size 16 -o " + missing_dir, 4, "no/such/dir"},
         {"mesh subdivide " + low + " " + dir.quoted("no/such/dir/o.obj") + " --tolerance 4", 4, "no/such/dir"},
         {"demo -o " + dir.quoted("low.obj"), 4, "low.obj"},  // a file where the directory should go
