@@ -9,6 +9,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <malloc.h>
+#include <optional>
+
+#include <tbb/global_control.h>
 
 using namespace relief;
 using namespace relief::cli;
@@ -28,6 +32,11 @@ int exit_code_for(const Error& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    // Bakes and previews allocate and free several map-sized buffers (50 MB each at 2048^2);
+    // glibc would give each its own mmap and the kernel would fault every page in again.
+    // Keep freed memory in the heap for reuse instead (allocator tuning is main's alone).
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     CLI::App app{"relief: bake relief textures (normal maps and their relatives) from meshes and "
                  "height maps, and composite relief images from them on the CPU.",
                  "relief"};
@@ -51,6 +60,12 @@ int main(int argc, char** argv) {
         const int rc = app.exit(e);
         return rc == 0 ? 0 : kExitUsage;
     }
+
+    // -j bounds every thread relief starts, through oneTBB's process-wide limit (Embree builds
+    // its BVHs on oneTBB too): a batch's concurrent jobs and their inner loops share N.
+    std::optional<tbb::global_control> thread_limit;
+    if (global.threads > 0)
+        thread_limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(global.threads));
 
     try {
         for (const auto& run : actions) {
