@@ -469,8 +469,9 @@ TEST(CliExit, ThreadCountGivesByteIdenticalFiles) {
         const CommandResult e = run_relief_streams("-j " + s + " bake " + low + " --high " + high +
                                                    " --size 64 --dither --depth 8 -o " + dir.quoted("e" + s + ".png"));
         ASSERT_EQ(e.status, 0) << e.err;
+        // (One map for both: outputs carry a key of their inputs, relief:job-key.)
         const CommandResult r = run_relief_streams("-j " + s + " shade " + low + " --normal-map " +
-                                                   dir.quoted("n" + s + ".png") + " --size 48 --ss 2 -o " +
+                                                   dir.quoted("n1.png") + " --size 48 --ss 2 -o " +
                                                    dir.quoted("s" + s + ".png") + " --exr " + dir.quoted("s" + s + ".exr"));
         ASSERT_EQ(r.status, 0) << r.err;
     }
