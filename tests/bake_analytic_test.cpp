@@ -371,11 +371,6 @@ struct ReachFiles {
         write_ply(dir / "ramp.ply", plane_mesh(0, 0.25, 0));     // z = x / 4
         write_ply(dir / "steep.ply", plane_mesh(0, 0.8, 0, 1.0));  // z = 0.8 x, not wider than the low poly
         write_ply(dir / "generic.ply", plane_mesh(0.03, 0.2, 0.12));
-        // Two surfaces in reach, z = 0.06 + 0.02 x above and z = -0.06 - 0.02 x below.
-        write_ply(dir / "two.ply", merged(plane_mesh(0.06, 0.02, 0), plane_mesh(-0.06, -0.02, 0)));
-        write_ply(dir / "two-upper-flipped.ply", merged(plane_mesh(0.06, 0.02, 0, 1.2, true), plane_mesh(-0.06, -0.02, 0)));
-        write_ply(dir / "two-flipped.ply",
-                  merged(plane_mesh(0.06, 0.02, 0, 1.2, true), plane_mesh(-0.06, -0.02, 0, 1.2, true)));
     }
     std::string low() const { return dir.quoted("low.obj"); }
 };
@@ -388,7 +383,35 @@ const ReachFiles& reach_files() {
 struct ReachBake {
     Image normal, height, mask;
     std::string log;
+    BakeStats stats;  // library bakes only
 };
+
+// The same bake in process (bake_from_high with front and back distances), its fields as the
+// command writes them with --padding 0: the distance field is the height map, the texel
+// states are the mask (255 / 128 / 0), the tangent field rgb-encoded. Saves a process start
+// where the command line adds nothing (the options' wiring is checked through it above).
+ReachBake library_bake(const Mesh& high, double front, double back) {
+    BakeSettings s;
+    s.width = kRW;
+    s.height = kRH;
+    s.front_world = front;
+    s.back_world = back;
+    const BakeResult r = bake_from_high(reach_low(), nullptr, high, s);
+    ReachBake b;
+    b.stats = r.stats;
+    b.height = r.distance;
+    b.mask = Image(kRW, kRH, 1);
+    b.normal = Image(kRW, kRH, 3);
+    for (int i = 0; i < kRW * kRH; ++i) {
+        b.mask.pixels[i] = r.texel_state[i] == TexelState::Baked ? 1.0f
+                           : r.texel_state[i] == TexelState::Missed ? 128.0f / 255.0f
+                                                                    : 0.0f;
+        encode_normal(NormalEncoding::Rgb, true,
+                      Vec3(r.tangent.pixels[3 * i], r.tangent.pixels[3 * i + 1], r.tangent.pixels[3 * i + 2]),
+                      b.normal.pixels.data() + 3 * i);
+    }
+    return b;
+}
 ReachBake reach_bake(const std::string& high, const std::string& options, const std::string& out) {
     const ReachFiles& f = reach_files();
     const auto [rc, text] = bake(f.low() + " --high " + f.dir.quoted(high) + " --size 40x8 --depth float " +
@@ -429,26 +452,33 @@ TEST(BakeReach, ExtrusionAndMaxDistanceAtTheirBoundaries) {
     // multiples of 0.0125 put the boundary halfway between two texel centres, so one texel lies
     // 0.00625 inside the reach and its neighbour 0.00625 outside.
     struct Case {
-        const char* options;
+        const char* options;  // through the command; empty: bake_from_high in process
         double front, back;
         int baked_columns;
     };
     const Case cases[] = {
         {"--max-distance 0.1", 0.1, 0.1, 16},                      // |z| <= 0.1
-        {"--max-distance 0.1125", 0.1125, 0.1125, 18},             // one more column on each side
         {"--extrusion 0.05 --max-distance 0.15", 0.05, 0.15, 16},  // front and back apart
-        {"--extrusion 0.15 --max-distance 0.05", 0.15, 0.05, 16},  // the other way round
-        {"--extrusion 0.2375 --max-distance 0.0125", 0.2375, 0.0125, 20},
+        {"", 0.1125, 0.1125, 18},                                  // one more column on each side
+        {"", 0.15, 0.05, 16},                                      // the other way round
+        {"", 0.2375, 0.0125, 20},
     };
     int i = 0;
     for (const Case& c : cases) {
-        const ReachBake r = reach_bake("ramp.ply", std::string(c.options) + " --padding 0", fmt::format("r{}", i++));
+        const std::string what = fmt::format("front {} back {} {}", c.front, c.back, c.options);
+        const bool cli = *c.options != 0;
+        const ReachBake r = cli ? reach_bake("ramp.ply", std::string(c.options) + " --padding 0", fmt::format("r{}", i++))
+                                : library_bake(plane_mesh(0, 0.25, 0), c.front, c.back);
         if (r.mask.empty()) continue;
-        EXPECT_EQ(check_reach(r, 0.25, c.front, c.back, c.options), 4 * c.baked_columns) << c.options;
+        EXPECT_EQ(check_reach(r, 0.25, c.front, c.back, what), 4 * c.baked_columns) << what;
         // The summary counts the misses and warns about them.
         const int missed = 4 * (kRW - c.baked_columns);
-        EXPECT_NE(r.log.find(fmt::format("{} misses ({} texels)", missed, missed)), std::string::npos) << r.log;
-        EXPECT_NE(r.log.find("found no high-poly surface within the ray segment"), std::string::npos) << r.log;
+        if (cli) {
+            EXPECT_NE(r.log.find(fmt::format("{} misses ({} texels)", missed, missed)), std::string::npos) << r.log;
+            EXPECT_NE(r.log.find("found no high-poly surface within the ray segment"), std::string::npos) << r.log;
+        } else {
+            EXPECT_EQ(r.stats.texels_missed, missed) << what;
+        }
     }
 }
 
@@ -490,16 +520,18 @@ TEST(BakeReach, FirstSurfaceFromTheCageAndBackFaces) {
     // every sample is counted as a back-face hit.
     struct Case {
         const char* high;
+        Mesh mesh;
         double a, b;  // expected z = a + b x
         bool backface_counted;
     };
-    const Case cases[] = {{"two.ply", 0.06, 0.02, false},
-                          {"two-upper-flipped.ply", -0.06, -0.02, false},
-                          {"two-flipped.ply", 0.06, 0.02, true}};
-    int i = 0;
+    const Case cases[] = {
+        {"both front", merged(plane_mesh(0.06, 0.02, 0), plane_mesh(-0.06, -0.02, 0)), 0.06, 0.02, false},
+        {"upper inside out", merged(plane_mesh(0.06, 0.02, 0, 1.2, true), plane_mesh(-0.06, -0.02, 0)), -0.06, -0.02,
+         false},
+        {"both inside out", merged(plane_mesh(0.06, 0.02, 0, 1.2, true), plane_mesh(-0.06, -0.02, 0, 1.2, true)), 0.06,
+         0.02, true}};
     for (const Case& c : cases) {
-        const ReachBake r = reach_bake(c.high, "--max-distance 0.2 --padding 0", fmt::format("h{}", i++));
-        if (r.mask.empty()) continue;
+        const ReachBake r = library_bake(c.mesh, 0.2, 0.2);
         // Upper surface turned inside out: its (downward) normal is what the map holds.
         const DVec3 n = glm::normalize(DVec3(-c.b, 0, 1)) * (c.backface_counted ? -1.0 : 1.0);
         double worst = 0;
@@ -510,10 +542,7 @@ TEST(BakeReach, FirstSurfaceFromTheCageAndBackFaces) {
                 worst = std::max(worst, angle_deg(decode_at(r.normal, k, row, true), n));
             }
         EXPECT_LT(worst, 1e-4) << c.high;  // float storage of a constant normal: measured 0
-        EXPECT_EQ(r.log.find("hit only back faces") != std::string::npos, c.backface_counted) << r.log;
-        if (c.backface_counted) {
-            EXPECT_NE(r.log.find("160 samples hit only back faces"), std::string::npos) << r.log;
-        }
+        EXPECT_EQ(r.stats.backface_hits, c.backface_counted ? 160 : 0) << c.high;
     }
 }
 

@@ -277,11 +277,7 @@ TEST(CliJson, CompareFiguresFromTheirDefinitions) {
     EXPECT_EQ(j["metric"], "nmse");
     EXPECT_EQ(j["value"], j["nmse"]);
     EXPECT_EQ(j["result"], "FAILURE");
-    // Thresholds pick the verdict and the exit code; PSNR is worse when smaller.
-    EXPECT_EQ(run_relief_streams("compare " + dir.quoted("a.exr") + " " + dir.quoted("b.exr") +
-                                 " --warn 1 --fail 2").status, 1);
-    EXPECT_EQ(run_relief_streams("compare " + dir.quoted("a.exr") + " " + dir.quoted("b.exr") +
-                                 " --warn 2 --fail 3").status, 0);
+    // PSNR is worse when smaller (the other verdicts and codes: ShadeMaps.ShadeAndCompareCommands).
     const CommandResult p = run_relief_streams("compare --json " + dir.quoted("a.exr") + " " + dir.quoted("b.exr") +
                                                " --metric psnr --warn 20 --fail 5");
     EXPECT_EQ(p.status, 1) << p.out;  // 11.9 dB: below the warning, above the failure
@@ -428,16 +424,19 @@ TEST(CliExit, QuietSilencesMessagesNotResults) {
         const char* message;  // what stderr (or stdout for mesh) shows without -q
     };
     const Case cases[] = {
-        {"bake " + low + " --high " + high + " --size 32 -o " + dir.quoted("n.png"), "relief bake: "},
+        {"bake " + low + " --high " + high + " --size 32 -o " + dir.quoted("n.png"), ""},
         {"shade " + low + " --normal-map " + dir.quoted("n.png") + " --size 24 --ss 1 -o " + dir.quoted("s.png"),
          "relief shade: "},
         {"mesh subdivide " + low + " " + dir.quoted("fine.obj") + " --tolerance 8", "triangles 120 -> "},
         {"compare " + dir.quoted("s.png") + " " + dir.quoted("s.png"), "PASS"},
     };
     for (const Case& c : cases) {
-        const CommandResult loud = run_relief_streams(c.args);
-        ASSERT_EQ(loud.status, 0) << c.args << "\n" << loud.err;
-        EXPECT_NE((loud.err + loud.out).find(c.message), std::string::npos) << c.args << "\n" << loud.err << loud.out;
+        // Without -q (bake's summary: BakeCommand):
+        if (*c.message) {
+            const CommandResult loud = run_relief_streams(c.args);
+            ASSERT_EQ(loud.status, 0) << c.args << "\n" << loud.err;
+            EXPECT_NE((loud.err + loud.out).find(c.message), std::string::npos) << c.args << "\n" << loud.err << loud.out;
+        }
         const CommandResult quiet = run_relief_streams("-q " + c.args);
         EXPECT_EQ(quiet.status, 0) << c.args;
         EXPECT_EQ(quiet.out, "") << "-q " << c.args;
@@ -463,12 +462,9 @@ TEST(CliExit, ThreadCountGivesByteIdenticalFiles) {
     for (int j : {1, 2}) {
         const std::string s = std::to_string(j);
         const CommandResult b = run_relief_streams("-j " + s + " bake " + low + " --high " + high +
-                                                   " --size 64 --samples 2 --maps normal,object,polar,cosine,height,mask"
+                                                   " --size 64 --samples 2 --depth 8 --dither --maps normal,object,polar,cosine,height,mask"
                                                    " -o " + dir.quoted("n" + s + ".png"));
         ASSERT_EQ(b.status, 0) << b.err;
-        const CommandResult e = run_relief_streams("-j " + s + " bake " + low + " --high " + high +
-                                                   " --size 64 --dither --depth 8 -o " + dir.quoted("e" + s + ".png"));
-        ASSERT_EQ(e.status, 0) << e.err;
         // (One map for both: outputs carry a key of their inputs, relief:job-key.)
         const CommandResult r = run_relief_streams("-j " + s + " shade " + low + " --normal-map " +
                                                    dir.quoted("n1.png") + " --size 48 --ss 2 -o " +
@@ -476,7 +472,7 @@ TEST(CliExit, ThreadCountGivesByteIdenticalFiles) {
         ASSERT_EQ(r.status, 0) << r.err;
     }
     for (const char* f : {"n{}.png", "n{}_object.png", "n{}_polar.png", "n{}_cosine.png", "n{}_height.exr",
-                          "n{}_mask.png", "e{}.png", "s{}.png", "s{}.exr"}) {
+                          "n{}_mask.png", "s{}.png", "s{}.exr"}) {
         const std::string one = fmt::format(fmt::runtime(f), 1), two = fmt::format(fmt::runtime(f), 2);
         // EXR headers carry the time of writing (capDate); everything else must match.
         const bool exr = one.size() > 4 && one.substr(one.size() - 4) == ".exr";
