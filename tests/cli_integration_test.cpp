@@ -365,7 +365,7 @@ TEST(CliExit, VersionAndEveryExitCode) {
     std::ofstream(dir / "broken.obj") << "v 0 0 0\nv 1 0 0\nf 1 2 7\n";
     const std::string low = dir.quoted("low.obj"), high = dir.quoted("high.ply");
     // (Bake's and shade's bad option values, missing maps and directories: BakeCommand,
-    // ShadeMaps; compare's own codes: CliJson.)
+    // ShadeMaps; compare's own codes: CliJson; a missing mesh for info: CliInfo.)
     struct Case {
         std::string args;
         int status;
@@ -376,9 +376,7 @@ TEST(CliExit, VersionAndEveryExitCode) {
         // 2: usage
         {"frobnicate", 2, "subcommand"},
         {"mesh subdivide " + low + " " + dir.quoted("o.obj"), 2, "--tolerance"},
-        {"info", 2, "meshes"},
         // 3: unreadable or malformed input, named
-        {"info " + dir.quoted("none.obj"), 3, "none.obj"},
         {"info " + dir.quoted("broken.obj"), 3, "broken.obj"},
         {"bake " + dir.quoted("none.obj") + " --high " + high + " -o " + dir.quoted("a.png"), 3, "none.obj"},
         {"mesh subdivide " + dir.quoted("broken.obj") + " " + dir.quoted("o.obj") + " --tolerance 4", 3, "broken.obj"},
