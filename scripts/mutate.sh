@@ -12,6 +12,8 @@
 #   --no-baseline  skip the unmutated build and suite run that checks every test passes first
 #   --timeout   per-suite ctest timeout (default 300 s: a mutant that hangs counts as killed)
 #   --jobs      parallel build and ctest jobs (default 2)
+# A mutant's `tests:` hint (the suites meant to kill it) runs first; only if those pass does the
+# whole suite run, so a hint saves time on a kill and never lets a mutant survive.
 # CPU-heavy: on a shared machine run it as `nice -n 10 scripts/mutate.sh ... &`.
 #
 # Every mutated file is restored byte for byte (and with its modification time, so other build
@@ -36,7 +38,7 @@ while [ $# -gt 0 ]; do
     --no-baseline) baseline=0; shift ;;
     --timeout) timeout="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
-    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,/^set /{/^#/p}' "$0"; exit 0 ;;
     *) echo "mutate.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -67,8 +69,10 @@ trap 'f="$current"; restore; echo "mutate.sh: interrupted; ${f:-nothing} restore
 build_targets() {
   cmake --build "$build" -j "$jobs" --target relief relief_tests >"$1" 2>&1
 }
-run_suite() {  # $1: log file; returns ctest's status
-  ctest --test-dir "$build" -j "$jobs" --timeout "$timeout" --stop-on-failure --output-on-failure >"$1" 2>&1
+run_suite() {  # $1: log file, $2: optional "A,B" suites to run (default: all); returns ctest's status
+  local only=()
+  [ -n "${2:-}" ] && only=(-R "^(${2//,/|})\$" --no-tests=ignore)
+  ctest --test-dir "$build" -j "$jobs" --timeout "$timeout" --stop-on-failure --output-on-failure "${only[@]}" >"$1" 2>&1
 }
 first_failure() {  # the suites that failed, from a ctest log
   grep -E '\*\*\*(Failed|Timeout|Exception)|\(Failed\)|\(Timeout\)|\(Subprocess' "$1" |
@@ -82,14 +86,14 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
 fi
 
 # ---- parse the list: blocks of "@ id", "file:", "from:", "to:", "why:" lines ---------------
-ids=(); files=(); froms=(); tos=(); whys=()
-id=""; file=""; from=""; to=""; why=""
+ids=(); files=(); froms=(); tos=(); whys=(); hints=()
+id=""; file=""; from=""; to=""; why=""; hint=""
 flush() {
   if [ -n "$id" ]; then
     if [ -z "$file" ] || [ -z "$from" ]; then echo "mutate.sh: mutant '$id' lacks file: or from:" >&2; exit 2; fi
-    ids+=("$id"); files+=("$file"); froms+=("$from"); tos+=("$to"); whys+=("$why")
+    ids+=("$id"); files+=("$file"); froms+=("$from"); tos+=("$to"); whys+=("$why"); hints+=("$hint")
   fi
-  id=""; file=""; from=""; to=""; why=""
+  id=""; file=""; from=""; to=""; why=""; hint=""
 }
 while IFS= read -r line || [ -n "$line" ]; do
   case "$line" in
@@ -99,6 +103,7 @@ while IFS= read -r line || [ -n "$line" ]; do
     "to: "*) to="${line#to: }" ;;
     "to:") to="" ;;
     "why: "*) why="${line#why: }" ;;
+    "tests: "*) hint="${line#tests: }" ;;
     "#"*|"") ;;
     *) echo "mutate.sh: $list: cannot read line: $line" >&2; exit 2 ;;
   esac
@@ -149,7 +154,10 @@ for ((i = 0; i < n; i++)); do
     printf '%-28s %-10s %6s  %s\n' "$id" "invalid" $(( $(date +%s) - t0 )) "does not compile ($log/$id-build.txt)" | tee -a "$report"
     invalid=$((invalid + 1)); continue
   fi
-  if run_suite "$log/$id-ctest.txt"; then
+  # The suites meant to kill it first (quick); only if they pass, the whole suite.
+  if [ -n "${hints[$i]}" ] && ! run_suite "$log/$id-ctest.txt" "${hints[$i]}"; then
+    result=killed; note="$(first_failure "$log/$id-ctest.txt")"; killed=$((killed + 1))
+  elif run_suite "$log/$id-ctest.txt"; then
     result=SURVIVED; note="${whys[$i]}"; survived=$((survived + 1)); survivors="$survivors $id"
   else
     result=killed; note="$(first_failure "$log/$id-ctest.txt")"; killed=$((killed + 1))
