@@ -39,7 +39,7 @@ if(RELIEF_BUILD_BENCH)
   if(_bench_src)
     add_executable(relief_bench ${_bench_src})
     target_link_libraries(relief_bench PRIVATE relief_benchlib relief_shade relief_bake relief_mesh relief_core
-      benchmark::benchmark_main fmt::fmt TBB::tbb)
+      benchmark::benchmark_main fmt::fmt TBB::tbb OpenImageIO::OpenImageIO)
     relief_warnings(relief_bench)
   endif()
 endif()

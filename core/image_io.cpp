@@ -4,6 +4,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/memory_budget.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -12,6 +13,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <vector>
+
+#include <OpenImageIO/filesystem.h>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <unistd.h>
 
 namespace relief {
 
@@ -111,6 +120,118 @@ void decode_description(const std::string& d, Image& image) {
     }
 }
 
+// The IOProxy every image is written through: a buffered writer on the AtomicOutput's
+// descriptor whose every write(2)/pwrite(2) is checked. OpenImageIO 2.4's own file proxy
+// (IOFile) writes through stdio and never checks fclose(), and its PNG writer records a
+// failed write only in its error string while write_image() and close() still return true:
+// a PNG whose last bytes did not reach the disk was reported as written. Here the first
+// failure is kept (errno) and every later call fails, whatever the writer checks.
+class CheckedFileProxy final : public OIIO::Filesystem::IOProxy {
+public:
+    CheckedFileProxy(AtomicOutput& out) : IOProxy(out.temp_path(), IOProxy::Write), m_out(out) {
+        m_buffer.reserve(kBufferSize);
+    }
+    using IOProxy::read;
+    using IOProxy::write;
+    const char* proxytype() const override { return "relief-checked-file"; }
+    void close() override { flush_buffer(); }
+    int64_t tell() override { return m_pos; }
+    bool seek(int64_t offset) override {
+        if (offset < 0) return false;
+        m_pos = offset;
+        return true;
+    }
+    size_t write(const void* buf, size_t size) override {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        if (m_errno) return 0;
+        const bool contiguous = m_buffer.empty() || m_buffer_start + int64_t(m_buffer.size()) == m_pos;
+        if (!contiguous || m_buffer.size() + size > kBufferSize) flush_locked();
+        if (m_errno) return 0;
+        if (size >= kBufferSize) {
+            if (!pwrite_all(buf, size, m_pos)) return 0;
+        } else {
+            if (m_buffer.empty()) m_buffer_start = m_pos;
+            const char* c = static_cast<const char*>(buf);
+            m_buffer.insert(m_buffer.end(), c, c + size);
+        }
+        m_pos += int64_t(size);
+        m_size = std::max(m_size, m_pos);
+        return size;
+    }
+    size_t pwrite(const void* buf, size_t size, int64_t offset) override {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        flush_locked();
+        if (m_errno || !pwrite_all(buf, size, offset)) return 0;
+        m_size = std::max(m_size, offset + int64_t(size));
+        return size;
+    }
+    size_t read(void* buf, size_t size) override {
+        const size_t n = pread(buf, size, m_pos);
+        m_pos += int64_t(n);
+        return n;
+    }
+    size_t pread(void* buf, size_t size, int64_t offset) override {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        flush_locked();
+        if (m_errno) return 0;
+        size_t got = 0;
+        while (got < size) {
+            const ssize_t n = ::pread(m_out.fd(), static_cast<char*>(buf) + got, size - got, offset + int64_t(got));
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) break;
+            got += size_t(n);
+        }
+        return got;
+    }
+    size_t size() const override { return size_t(m_size); }
+    void flush() const override { const_cast<CheckedFileProxy*>(this)->flush_buffer(); }
+
+    /// Writes what is buffered; returns 0 or the errno of the first failed write.
+    int finish() {
+        flush_buffer();
+        return m_errno;
+    }
+
+private:
+    static constexpr size_t kBufferSize = 1 << 20;
+
+    void flush_buffer() {
+        std::lock_guard<std::mutex> lock(m_mutex);
+        flush_locked();
+    }
+    void flush_locked() {
+        if (m_buffer.empty() || m_errno) {
+            m_buffer.clear();
+            return;
+        }
+        pwrite_all(m_buffer.data(), m_buffer.size(), m_buffer_start);
+        m_buffer.clear();
+    }
+    bool pwrite_all(const void* buf, size_t size, int64_t offset) {
+        const char* p = static_cast<const char*>(buf);
+        while (size > 0) {
+            const ssize_t n = ::pwrite(m_out.fd(), p, size, offset);
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) {
+                m_errno = n < 0 ? errno : ENOSPC;
+                error(std::strerror(m_errno));
+                return false;
+            }
+            p += n;
+            size -= size_t(n);
+            offset += n;
+        }
+        return true;
+    }
+
+    AtomicOutput& m_out;
+    std::vector<char> m_buffer;
+    int64_t m_buffer_start = 0;
+    int64_t m_size = 0;
+    int m_errno = 0;
+    std::mutex m_mutex;
+};
+
 }  // namespace
 
 PixelType default_pixel_type(const std::string& path) {
@@ -122,13 +243,103 @@ PixelType default_pixel_type(const std::string& path) {
 
 bool can_write_image_format(const std::string& path) {
     auto out = OIIO::ImageOutput::create(path);
-    return out != nullptr;
+    // Only writers that write through an IOProxy: relief hands them one whose every write is
+    // checked (see CheckedFileProxy); the others write through stdio, whose last buffered
+    // bytes fail silently at fclose on a full disk.
+    return out != nullptr && out->supports("ioproxy") && std::string(out->format_name()) != "null";
 }
+
+namespace {
+
+// Sample bits per pixel and the format's best compression ratio: what the smallest file that
+// can hold this header's pixels is. A header that claims more than its file could possibly
+// decode to is refused before anything is allocated for it.
+struct PixelDataBound {
+    double raw_bytes = 0;   ///< decoded pixel data the header claims, as the file stores it
+    double max_ratio = 1;   ///< raw_bytes / compressed bytes can never exceed this
+    std::string codec;      ///< for the message
+};
+
+// A PNG's own IHDR (OpenImageIO expands palettes and low bit depths, so its spec overstates
+// what the file stores): bytes 16..25 after the 8-byte signature and the chunk header.
+bool png_header(const std::string& path, uint32_t& w, uint32_t& h, int& bit_depth, int& channels) {
+    unsigned char b[26] = {};
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    const std::size_t n = std::fread(b, 1, sizeof b, f);
+    std::fclose(f);
+    if (n != sizeof b || std::memcmp(b + 12, "IHDR", 4) != 0) return false;
+    w = (uint32_t(b[16]) << 24) | (uint32_t(b[17]) << 16) | (uint32_t(b[18]) << 8) | b[19];
+    h = (uint32_t(b[20]) << 24) | (uint32_t(b[21]) << 16) | (uint32_t(b[22]) << 8) | b[23];
+    bit_depth = b[24];
+    switch (b[25]) {  // colour type
+        case 0: channels = 1; break;  // grey
+        case 2: channels = 3; break;  // RGB
+        case 3: channels = 1; break;  // palette index
+        case 4: channels = 2; break;  // grey + alpha
+        case 6: channels = 4; break;  // RGBA
+        default: return false;
+    }
+    return true;
+}
+
+PixelDataBound pixel_data_bound(const std::string& path, const std::string& format, const OIIO::ImageSpec& spec) {
+    PixelDataBound b;
+    const double w = spec.width, h = spec.height;
+    int bits = spec.get_int_attribute("oiio:BitsPerSample", int(spec.format.size() * 8));
+    int channels = spec.nchannels;
+    std::string compression = spec.get_string_attribute("compression");
+    std::transform(compression.begin(), compression.end(), compression.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    if (format == "png") {
+        uint32_t pw = 0, ph = 0;
+        int depth = 8, ch = channels;
+        if (png_header(path, pw, ph, depth, ch)) {
+            // One filter byte per row; deflate codes at best 258 bytes in 2 bits (1032:1).
+            b.raw_bytes = double(ph) * (1.0 + std::ceil(double(pw) * ch * depth / 8.0));
+            b.max_ratio = 1032;
+            b.codec = "deflate";
+            return b;
+        }
+        b.max_ratio = 1032;
+        b.codec = "deflate";
+    } else if (format == "tiff") {
+        if (spec.get_int_attribute("tiff:PhotometricInterpretation", -1) == 3) channels = 1;  // palette indices
+        b.codec = compression.empty() ? "none" : compression;
+        if (b.codec == "none") b.max_ratio = 1;
+        else if (b.codec == "packbits") b.max_ratio = 64;      // 128 equal bytes in 2
+        else if (b.codec == "lzw") b.max_ratio = 4096.0 / 1.5; // a 12-bit code stands for at most 4096 bytes
+        else if (b.codec == "zip" || b.codec == "deflate" || b.codec == "adobe_deflate") b.max_ratio = 1032;
+        else b.max_ratio = 1 << 17;  // zstd, lzma, jpeg, ccitt, ...: generous
+    } else if (format == "openexr") {
+        // EXR channels may differ in type; use each channel's own size.
+        double bytes_per_pixel = 0;
+        for (int c = 0; c < spec.nchannels; ++c) bytes_per_pixel += spec.channelformat(c).size();
+        b.raw_bytes = w * h * bytes_per_pixel;
+        b.codec = compression.empty() ? "none" : compression;
+        if (b.codec == "none") b.max_ratio = 1;
+        else if (b.codec == "rle") b.max_ratio = 64;
+        else if (b.codec == "zip" || b.codec == "zips") b.max_ratio = 1032;
+        else if (b.codec == "b44" || b.codec == "b44a") b.max_ratio = 16;
+        else b.max_ratio = 1 << 17;  // piz, pxr24, dwaa, dwab: generous
+        return b;
+    } else {
+        b.codec = compression.empty() ? format : compression;
+        b.max_ratio = 1 << 17;
+    }
+    b.raw_bytes = h * std::ceil(w * channels * bits / 8.0);
+    return b;
+}
+
+}  // namespace
 
 Image read_image(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
     if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory, not an image");
+    const auto file_size = std::filesystem::file_size(path, ec);
+    if (ec) throw Error(path + ": cannot read: " + ec.message());
+    if (file_size == 0) throw Error(path + ": the file is empty (0 bytes)");
     // Data maps use all four channels of a PNG for data (the cosine map): read alpha as
     // stored, not premultiplied into the colour channels.
     OIIO::ImageSpec config;
@@ -139,7 +350,8 @@ Image read_image(const std::string& path) {
         if (msg.empty()) msg = "not an image OpenImageIO can read";
         throw Error(path + ": cannot read image: " + msg);
     }
-    const OIIO::ImageSpec& spec = in->spec();
+    const OIIO::ImageSpec spec = in->spec();
+    const std::string format = in->format_name();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
         throw Error(fmt::format("{}: image is empty ({}x{}, {} channels)", path, spec.width,
                                 spec.height, spec.nchannels));
@@ -147,29 +359,51 @@ Image read_image(const std::string& path) {
         static_cast<long long>(spec.width) * spec.height > kMaxImagePixels)
         throw Error(fmt::format("{}: image size {}x{} exceeds the limit ({} per side, {} pixels)",
                                 path, spec.width, spec.height, kMaxImageSide, kMaxImagePixels));
-    if (spec.nchannels > 64)
-        throw Error(fmt::format("{}: {} channels is more than relief reads (64)", path, spec.nchannels));
+    if (spec.nchannels > kMaxImageChannels)
+        throw Error(fmt::format("{}: {} channels is more than relief reads ({})", path, spec.nchannels,
+                                kMaxImageChannels));
     if (spec.deep) throw Error(path + ": deep images are not supported");
+    const PixelDataBound bound = pixel_data_bound(path, format, spec);
+    if (bound.raw_bytes > bound.max_ratio * double(file_size) + 4096.0)
+        throw Error(fmt::format("{}: the header claims {}x{} with {} channels ({:.0f} bytes of pixel data), but the file "
+                                "has only {} bytes, fewer than {} compression ({}) could hold: the file is truncated "
+                                "or its header is wrong",
+                                path, spec.width, spec.height, spec.nchannels, bound.raw_bytes, file_size,
+                                bound.codec, bound.max_ratio == 1 ? std::string("no compression: 1:1")
+                                                                  : fmt::format("at best {:.0f}:1", bound.max_ratio)));
+    check_memory_budget(add_sat(kProcessBaselineBytes,
+                                estimate_image_read_bytes(spec.width, spec.height, spec.nchannels,
+                                                          int64_t(spec.format.size()))),
+                        fmt::format("reading {} ({}x{}, {} channels)", path, spec.width, spec.height, spec.nchannels));
 
     Image img(spec.width, spec.height, spec.nchannels);
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
-        throw Error(path + ": cannot read pixels: " + in->geterror());
+    const bool ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data());
+    // A reader may return true and still have reported a failed or partial read (a TIFF cut
+    // short decodes its missing strips as zeros with an error recorded): any error counts.
+    if (!ok || in->has_error()) {
+        std::string msg = in->geterror();
+        if (msg.empty()) msg = "OpenImageIO reported no reason";
+        throw Error(path + ": cannot read pixels (truncated or corrupt?): " + msg);
+    }
     for (const auto& p : spec.extra_attribs) {
         const std::string name = p.name().string();
         if (name.rfind("relief:", 0) == 0) img.attributes[name] = p.get_string();
     }
     decode_description(spec.get_string_attribute("ImageDescription"), img);
-    img.attributes["file:format"] = in->format_name();
+    img.attributes["file:format"] = format;
     img.attributes["file:pixel_type"] = spec.format.c_str();
-    in->close();
+    if (!in->close() || in->has_error()) throw Error(path + ": cannot read image: " + in->geterror());
     return img;
 }
 
 void write_image(const std::string& path, const Image& image, const ImageWriteOptions& options) {
     if (image.empty()) throw Error(path + ": refusing to write an empty image", ErrorKind::Internal);
-    AtomicOutput target(path);
     auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw Error(path + ": no image format writes this extension", ErrorKind::Output);
+    if (!out || !can_write_image_format(path))
+        throw Error(path + ": no image format relief writes has this extension (.png, .exr, .tif, .jpg, ...)",
+                    ErrorKind::Output);
+    AtomicOutput target(path);
+    CheckedFileProxy proxy(target);
 
     const PixelType type = storable_type(lower_extension(path), options.pixel_type);
     OIIO::ImageSpec spec(image.width, image.height, image.channels, to_typedesc(type));
@@ -182,9 +416,23 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
     if (!options.color_space.empty()) spec.attribute("oiio:ColorSpace", options.color_space);
     if (options.png_compression >= 0) spec.attribute("png:compressionLevel", std::min(options.png_compression, 9));
     if (options.png_filter > 0) spec.attribute("png:filter", options.png_filter);
+    // OIIO 2.4's TIFF writer fails writing an empty Exif directory at close (and records it
+    // as an error while returning true); relief stores no Exif data.
+    spec.attribute("tiff:write_exif", 0);
+    OIIO::Filesystem::IOProxy* io = &proxy;
+    spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &io);
 
-    if (!out->open(target.temp_path(), spec))
-        throw Error(path + ": cannot open for writing: " + out->geterror(), ErrorKind::Output);
+    // Every step: its return value, the writer's error string, and the proxy's errno.
+    auto check = [&](bool ok, const char* step) {
+        const int err = proxy.finish();
+        if (err) target.fail(std::string(step) + " failed", err);
+        if (!ok || out->has_error()) {
+            std::string msg = out->geterror();
+            if (msg.empty()) msg = "OpenImageIO reported no reason";
+            throw Error(path + ": " + step + " failed: " + msg, ErrorKind::Output);
+        }
+    };
+    check(out->open(target.temp_path(), spec), "open for writing");
     bool ok = false;
     switch (type) {
         case PixelType::UInt8: {
@@ -199,8 +447,10 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
         }
         default: ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data()); break;
     }
-    if (!ok) throw Error(path + ": write failed: " + out->geterror(), ErrorKind::Output);
-    if (!out->close()) throw Error(path + ": close failed: " + out->geterror(), ErrorKind::Output);
+    check(ok, "write");
+    check(out->close(), "close");
+    out.reset();  // the writer lets go of the proxy
+    if (const int err = proxy.finish()) target.fail("close failed", err);
     target.commit();
 }
 

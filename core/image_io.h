@@ -38,17 +38,29 @@ PixelType default_pixel_type(const std::string& path);
 /// Largest width or height accepted on read, and largest pixel count (2^28 = 16k x 16k).
 constexpr long long kMaxImageSide = 65536;
 constexpr long long kMaxImagePixels = 1LL << 28;
+/// Most channels accepted on read.
+constexpr int kMaxImageChannels = 64;
 
-/// Reads every channel of the first subimage as float. Throws relief::Error naming the
-/// file when it is missing, unreadable, empty or larger than the limits above. Relief
-/// metadata ("relief:*" attributes) is returned in Image::attributes.
+/// Reads every channel of the first subimage as float. Throws relief::Error (kind Input)
+/// naming the file when it is missing, empty, unreadable, larger than the limits above, when
+/// its header claims more pixel data than its size could hold at the format's best
+/// compression (PNG 1032:1, LZW TIFF 2731:1, uncompressed TIFF/EXR 1:1, ...: refused before
+/// anything is allocated), or when OpenImageIO reports any error while decoding (a truncated
+/// or corrupt file, even where it still returned pixels). Throws kind Usage when the image
+/// does not fit the memory budget (core/memory_budget.h). Relief metadata ("relief:*"
+/// attributes) is returned in Image::attributes.
 Image read_image(const std::string& path);
 
-/// Writes atomically; throws relief::Error (kind Output) naming the path on failure,
-/// including a missing destination directory. Attributes are stored as file metadata.
+/// Writes atomically (core/atomic_file.h) through a proxy whose every write(2) is checked:
+/// throws relief::Error (kind Output) naming the path and the reason on any failure (a full
+/// disk, a file-size limit, an I/O error, OpenImageIO's own error string after each call, the
+/// close, the fsync, the rename); the previous file at `path` is then untouched and no
+/// temporary is left. Attributes are stored as file metadata.
 void write_image(const std::string& path, const Image& image, const ImageWriteOptions& options = {});
 
-/// True if OpenImageIO can write files with this path's extension.
+/// True if relief writes files with this path's extension: OpenImageIO has a writer for it
+/// that writes through an IOProxy (png, exr, tif, jpg, bmp, tga, hdr, dpx, webp, ...; not
+/// fits, heif, ico, rla, sgi, zfile, whose writers use stdio directly).
 bool can_write_image_format(const std::string& path);
 
 }  // namespace relief
