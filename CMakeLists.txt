@@ -57,10 +57,21 @@ target_link_libraries(relief_shade PUBLIC relief_bake
 # Not -ffast-math (no reassociation, no finite-math assumptions, no flush-to-zero).
 target_compile_options(relief_shade PRIVATE -fno-math-errno -fno-trapping-math)
 
+# The command line is an OBJECT library (every cmd_*.cpp registers itself from a static
+# initializer, which a static archive would drop) with relief_main(); cli/entry.cpp is the
+# executable's main(). The tests link the same objects to run commands in forked children
+# (tests/support/fork_relief.h): this binary takes ~0.4 s to start (trap G), too slow for the
+# bad-input corpus's hundreds of runs.
 file(GLOB _cli_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(relief ${_cli_src})
-target_link_libraries(relief PRIVATE relief_shade relief_bake relief_mesh relief_core
+# entry.cpp and huge_pages.cpp (the replacement operator new) belong to the executable only.
+list(REMOVE_ITEM _cli_src ${CMAKE_CURRENT_SOURCE_DIR}/cli/entry.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/huge_pages.cpp)
+add_library(relief_cli OBJECT ${_cli_src})
+target_include_directories(relief_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(relief_cli PUBLIC relief_shade relief_bake relief_mesh relief_core
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json TBB::tbb)
+relief_warnings(relief_cli)
+add_executable(relief ${CMAKE_CURRENT_SOURCE_DIR}/cli/entry.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/huge_pages.cpp)
+target_link_libraries(relief PRIVATE relief_cli)
 relief_warnings(relief)
 
 if(RELIEF_BUILD_TESTS)

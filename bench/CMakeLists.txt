@@ -27,7 +27,7 @@ target_compile_definitions(relief_benchlib PRIVATE
   RELIEF_BENCH_BUILD="${CMAKE_BUILD_TYPE}: ${_bench_flags}, relief_shade adds ${_bench_shade_opts}, scalar forms add -fno-tree-vectorize -fno-tree-slp-vectorize")
 
 # `relief bench` (cli/cmd_bench.cpp) and the harness tests (tests/bench_harness_test.cpp).
-target_link_libraries(relief PRIVATE relief_benchlib)
+target_link_libraries(relief_cli PUBLIC relief_benchlib)
 if(TARGET relief_tests)
   target_link_libraries(relief_tests PRIVATE relief_benchlib)
 endif()

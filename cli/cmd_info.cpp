@@ -90,8 +90,7 @@ Action setup_info(CLI::App& app, const GlobalOptions& g) {
     auto* cmd = app.add_subcommand("info", "Describe meshes: counts, bounds, UV coverage and overlap, problems");
     cmd->add_option("meshes", o->meshes, "Mesh files (.obj, .ply, .off, .stl)")->required();
     cmd->add_flag("--json", o->json, "Print JSON instead of text");
-    cmd->add_option("--uv-resolution", o->uv_resolution, "Grid for UV coverage and overlap")
-        ->check(CLI::Range(16, 8192));
+    add_count_option(cmd, "--uv-resolution", o->uv_resolution, "Grid for UV coverage and overlap", 16, 8192);
     return [cmd, o, &g]() -> int { return *cmd ? run_info(g, *o) : -1; };
 }
 

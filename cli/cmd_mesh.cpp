@@ -5,6 +5,7 @@
 #include "cli/commands.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/parse.h"
 #include "mesh/assets.h"
 #include "mesh/load.h"
 #include "mesh/subdivide.h"
@@ -18,6 +19,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace relief::cli {
@@ -51,23 +53,12 @@ struct SubdivideCli {
     std::string measure = "both", normals = "barycentric", curve = "circular";
     std::size_t max_triangles = SubdivisionOptions{}.max_triangles;
     double edge_texels = 0.0;
-    std::string size;  // "S" or "WxH"
+    std::optional<Size2> size;  // --size S or WxH
     double edge_length = 0.0;
     std::string uniform;
     int levels = 1;
     bool json = false;
 };
-
-std::pair<int, int> parse_size(const std::string& s) {
-    int w = 0, h = 0;
-    char x = 0, extra = 0;
-    const int n = std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra);
-    if (n == 1) h = w;
-    else if (!(n == 3 && (x == 'x' || x == 'X'))) w = h = 0;
-    if (w <= 0 || h <= 0 || w > 65536 || h > 65536)
-        throw Error(fmt::format("--size '{}': expected S or WxH with 1..65536 texels", s), ErrorKind::Usage);
-    return {w, h};
-}
 
 int run_subdivide(const GlobalOptions& g, const SubdivideCli& c) {
     const auto curve = parse_edge_curve(c.curve);
@@ -106,8 +97,9 @@ int run_subdivide(const GlobalOptions& g, const SubdivideCli& c) {
         o.max_edge_length = c.edge_length;
         o.threads = g.threads;
         if (c.edge_texels > 0.0) {
-            if (c.size.empty()) throw Error("--edge-texels needs --size S or WxH (the bake resolution)", ErrorKind::Usage);
-            std::tie(o.texture_width_texels, o.texture_height_texels) = parse_size(c.size);
+            if (!c.size) throw Error("--edge-texels needs --size S or WxH (the bake resolution)", ErrorKind::Usage);
+            o.texture_width_texels = c.size->width;
+            o.texture_height_texels = c.size->height;
             o.max_edge_texels = c.edge_texels;
         }
         SubdivisionReport rep;
@@ -272,28 +264,31 @@ Action setup_mesh(CLI::App& app, const GlobalOptions& g) {
         "subdivide", "Refine a mesh where its barycentric normal field deviates from the flat mesh (or uniformly)");
     sub->add_option("input", sc->in, "Input mesh (.obj, .ply, .off, .stl)")->required();
     sub->add_option("output", sc->out, "Output mesh (.obj or .ply)")->required();
-    sub->add_option("--tolerance", sc->tolerance_deg,
-                    "Largest angle in degrees between the normal field and the linear interpolation");
+    add_real_option(sub, "--tolerance", sc->tolerance_deg,
+                    "Largest angle in degrees between the normal field and the linear interpolation", 0, 180,
+                    /*lower_open=*/true);
     sub->add_option("--measure", sc->measure, "Compared with: both (default), facet, shading");
     sub->add_option("--normals", sc->normals,
                     "Normal field for the criterion and new normals: " + normal_interpolation_names());
     sub->add_option("--curve", sc->curve, "Edge curve for new vertices: circular (default), pn, linear");
-    sub->add_option("--max-triangles", sc->max_triangles, "Triangle cap that stops runaway refinement")
-        ->check(CLI::PositiveNumber);
-    sub->add_option("--edge-texels", sc->edge_texels, "Also split edges longer than this many texels (needs --size)")
-        ->check(CLI::NonNegativeNumber);
-    sub->add_option("--size", sc->size, "Bake resolution for --edge-texels: S or WxH");
-    sub->add_option("--edge-length", sc->edge_length, "Also split edges longer than this (object units)")
-        ->check(CLI::NonNegativeNumber);
+    add_count_option(sub, "--max-triangles", sc->max_triangles, "Triangle cap that stops runaway refinement", 1,
+                     int64_t(1) << 32);
+    add_real_option(sub, "--edge-texels", sc->edge_texels, "Also split edges longer than this many texels (needs --size)",
+                    0, 1e9);
+    sub->add_option_function<std::string>(
+        "--size", [sc](const std::string& t) { sc->size = parse_size(t, "--size", 1, 65536); },
+        "Bake resolution for --edge-texels: S or WxH");
+    add_real_option(sub, "--edge-length", sc->edge_length, "Also split edges longer than this (object units)", 0,
+                    1e30);
     sub->add_option("--uniform", sc->uniform, "Uniform subdivision instead: midpoint, loop, sqrt3, butterfly");
-    sub->add_option("--levels", sc->levels, "Levels for --uniform")->check(CLI::Range(0, 8));
+    add_count_option(sub, "--levels", sc->levels, "Levels for --uniform", 0, 8);
     sub->add_flag("--json", sc->json, "Print the report as JSON");
 
     auto st = std::make_shared<StudyCli>();
     auto* study = mesh->add_subcommand(
         "subdivision-study", "Adaptive vs uniform subdivision on the embedded sphere and torus: triangles vs error");
     study->add_option("--csv", st->csv, "Also write the table as CSV (for scripts/subdivision_chart.sh)");
-    study->add_option("--grid", st->grid, "Samples per triangle edge")->check(CLI::Range(1, 64));
+    add_count_option(study, "--grid", st->grid, "Samples per triangle edge", 1, 64);
 
     return [mesh, sub, study, sc, st, &g]() -> int {
         if (!*mesh) return -1;

@@ -13,6 +13,7 @@ enum class ErrorKind {
     Usage,     ///< invalid option value or combination
     Output,    ///< output could not be written
     Internal,  ///< a third-party library failed unexpectedly
+    Cancelled, ///< stopped by a request to cancel (core/cancel.h: SIGINT, SIGTERM)
 };
 
 class Error : public std::runtime_error {

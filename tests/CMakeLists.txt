@@ -1,8 +1,9 @@
 find_package(GTest CONFIG REQUIRED)
 file(GLOB _test_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # tests/support: helpers the test files share (not globbed: only *_test.cpp hold suites).
-add_executable(relief_tests ${_test_src} ${CMAKE_CURRENT_SOURCE_DIR}/support/run_command.cpp)
-target_link_libraries(relief_tests PRIVATE relief_shade relief_bake relief_mesh relief_core
+add_executable(relief_tests ${_test_src} ${CMAKE_CURRENT_SOURCE_DIR}/support/run_command.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/support/fork_relief.cpp)
+target_link_libraries(relief_tests PRIVATE relief_cli relief_shade relief_bake relief_mesh relief_core
   GTest::gtest_main fmt::fmt TBB::tbb)
 target_compile_definitions(relief_tests PRIVATE
   RELIEF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
