@@ -5,6 +5,7 @@
 // report, and returns an exit code; library errors (relief::Error) propagate to main.
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -23,12 +24,16 @@ enum ExitCode : int {
     /// `compare`'s usage errors: its verdicts use 0-4, so a usage error gets a code none of
     /// them uses (EX_USAGE of sysexits.h).
     kExitCompareUsage = 64,
+    kExitInterrupted = 130,  ///< stopped by SIGINT (128 + 2; SIGTERM gives 143)
 };
 
 struct GlobalOptions {
     bool quiet = false;
     int threads = 0;          ///< 0 = all cores
     uint64_t max_memory = 0;  ///< --max-memory in bytes; 0 = the default budget (core/memory_budget.h)
+    /// Set by main's signal handler when a cooperative command (enable_cooperative_cancel) is
+    /// asked to stop; jobs poll it (as relief::cancel_requested(), core/cancel.h).
+    const std::atomic<bool>* stop = nullptr;
 };
 
 /// The whole command line: parses argv, runs the command, prints errors, returns the exit

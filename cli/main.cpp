@@ -17,8 +17,12 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <malloc.h>
+#include <optional>
 #include <string_view>
 #include <unistd.h>
+
+#include <tbb/global_control.h>
 
 using namespace relief;
 using namespace relief::cli;
@@ -28,6 +32,9 @@ namespace {
 // Set by a command that stops cleanly between units of work (the batch runner): the first
 // SIGINT/SIGTERM then only raises relief::cancel_requested(); a second one exits at once.
 std::atomic<bool> g_cooperative_cancel{false};
+// What GlobalOptions::stop points at: raised with relief::cancel_requested() (core/cancel.h).
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "signal handlers need lock-free atomics");
 
 template <std::size_t N>
 void write_stderr(const char (&msg)[N]) noexcept {
@@ -39,6 +46,7 @@ void write_stderr(const char (&msg)[N]) noexcept {
 extern "C" void on_stop_signal(int signo) {
     if (g_cooperative_cancel.load() && !cancel_requested()) {
         request_cancel(signo);
+        g_stop.store(true);
         write_stderr("relief: interrupted: stopping after the current job (send it again to stop now)\n");
         return;
     }
@@ -104,6 +112,11 @@ void enable_cooperative_cancel() { g_cooperative_cancel.store(true); }
 
 int relief::cli::relief_main(int argc, char** argv) {
     install_signal_handlers();
+    // Bakes and previews allocate and free several map-sized buffers (50 MB each at 2048^2);
+    // glibc would give each its own mmap and the kernel would fault every page in again.
+    // Keep freed memory in the heap for reuse instead (allocator tuning is main's alone).
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     CLI::App app{"relief: bake relief textures (normal maps and their relatives) from meshes and "
                  "height maps, and composite relief images from them on the CPU.",
                  "relief"};
@@ -113,6 +126,7 @@ int relief::cli::relief_main(int argc, char** argv) {
     app.fallthrough();
     app.set_version_flag("--version", std::string("relief ") + relief::version());
     GlobalOptions global;
+    global.stop = &g_stop;
     app.add_flag("-q,--quiet", global.quiet, "Print nothing but warnings and errors");
     app.add_option_function<std::string>(
         "-j,--threads", [&](const std::string& s) { global.threads = int(parse_count(s, "--threads", 0, 4096)); },
@@ -157,6 +171,12 @@ int relief::cli::relief_main(int argc, char** argv) {
         return exit_code_for(e, compare);
     }
     set_memory_budget(global.max_memory);
+
+    // -j bounds every thread relief starts, through oneTBB's process-wide limit (Embree builds
+    // its BVHs on oneTBB too): a batch's concurrent jobs and their inner loops share N.
+    std::optional<tbb::global_control> thread_limit;
+    if (global.threads > 0)
+        thread_limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(global.threads));
 
     try {
         for (const auto& run : actions) {

@@ -29,7 +29,7 @@ bool real_number(std::string_view s, double& out) {
 }  // namespace
 
 Size2 parse_size(std::string_view text, std::string_view option, int lo, int hi) {
-    const std::string expected = fmt::format("expected N or WxH, whole numbers from {} to {}", lo, hi);
+    const std::string expected = fmt::format("expected W or WxH, whole numbers with {} <= W, H <= {}", lo, hi);
     if (text.empty()) bad(option, text, "empty; " + expected);
     const std::size_t x = text.find_first_of("xX");
     int64_t w = 0, h = 0;
@@ -41,10 +41,13 @@ Size2 parse_size(std::string_view text, std::string_view option, int lo, int hi)
 }
 
 int64_t parse_count(std::string_view text, std::string_view option, int64_t lo, int64_t hi) {
-    const std::string expected = fmt::format("expected a whole number from {} to {}", lo, hi);
+    const std::string expected = fmt::format("expected a whole number in [{}, {}]", lo, hi);
     if (text.empty()) bad(option, text, "empty; " + expected);
     int64_t v = 0;
-    if (!whole_number(text, v) || v < lo || v > hi) bad(option, text, expected);
+    const std::string_view digits = text.front() == '+' ? text.substr(1) : text;  // from_chars takes no '+'
+    if ((text.front() == '+' && (digits.empty() || digits.front() == '-')) || !whole_number(digits, v) || v < lo ||
+        v > hi)
+        bad(option, text, expected);
     return v;
 }
 
@@ -52,11 +55,14 @@ double parse_real(std::string_view text, std::string_view option, double lo, dou
                   Infinity inf) {
     const std::string range =
         fmt::format("{}{:g}, {:g}]", lower == LowerBound::Open ? "(" : "[", lo, hi);
-    if (text.empty()) bad(option, text, "empty; expected a number in " + range);
+    const std::string expected = (inf == Infinity::Reject ? "expected a finite number in " : "expected a number in ") + range;
+    if (text.empty()) bad(option, text, "empty; " + expected);
     double v = 0;
-    if (!real_number(text, v)) bad(option, text, "not a number; expected a number in " + range);
-    if (std::isnan(v)) bad(option, text, "NaN is not a value; expected a number in " + range);
-    if (std::isinf(v) && inf == Infinity::Reject) bad(option, text, "must be finite; expected a number in " + range);
+    const std::string_view digits = text.front() == '+' ? text.substr(1) : text;  // from_chars takes no '+'
+    if (digits.empty() || (digits.front() == '-' && text.front() == '+') || !real_number(digits, v))
+        bad(option, text, "not a number; " + expected);
+    if (std::isnan(v)) bad(option, text, expected + " (NaN is never a value)");
+    if (std::isinf(v) && inf == Infinity::Reject) bad(option, text, expected);
     const bool below = lower == LowerBound::Open ? !(v > lo) : !(v >= lo);
     if (below || !(v <= hi)) bad(option, text, "outside " + range);
     return v;

@@ -1,8 +1,9 @@
 #pragma once
-// The one parser of option values (CLI options, the batch manifest's job options). Every
-// function takes the whole text (no leading/trailing characters, no '+', no spaces), rejects
+// The one parser of option values (CLI options, the batch manifest's job options through
+// jobs/options.h). Every function takes the whole text (no leading or trailing spaces; numbers
+// may have one leading '+', sizes not), rejects
 // what it cannot represent exactly, and throws relief::Error (kind Usage) whose message names
-// the option and the value: "--size '64.7': expected N or WxH, whole numbers from 1 to 16384".
+// the option and the value: "--size '64.7': expected W or WxH, whole numbers with 1 <= W, H <= 16384".
 // An empty text is an error, never "not given": callers that have a default simply do not
 // parse when the option is absent.
 #include <cstdint>

@@ -3,8 +3,8 @@ file(GLOB _test_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # tests/support: helpers the test files share (not globbed: only *_test.cpp hold suites).
 add_executable(relief_tests ${_test_src} ${CMAKE_CURRENT_SOURCE_DIR}/support/run_command.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/support/fork_relief.cpp)
-target_link_libraries(relief_tests PRIVATE relief_cli relief_shade relief_bake relief_mesh relief_core
-  GTest::gtest_main fmt::fmt TBB::tbb)
+target_link_libraries(relief_tests PRIVATE relief_cli relief_jobs relief_shade relief_bake relief_mesh relief_core
+  GTest::gtest_main fmt::fmt TBB::tbb nlohmann_json::nlohmann_json)
 target_compile_definitions(relief_tests PRIVATE
   RELIEF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   RELIEF_BINARY="$<TARGET_FILE:relief>")
@@ -26,3 +26,6 @@ foreach(_s ${_suites})
   add_test(NAME ${_s} COMMAND relief_tests --gtest_filter=${_s}.*:*/${_s}.*
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+
+# relief batch --shard through GNU parallel (Debian's parallel): 4 shards = one unsharded run.
+add_test(NAME BatchGnuParallel COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/batch_parallel.sh $<TARGET_FILE:relief>)

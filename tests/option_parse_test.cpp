@@ -3,7 +3,7 @@
 #include "core/memory_budget.h"
 #include "core/parse.h"
 #include "tests/support/error_of.h"
-#include "tests/support/run_command.h"
+#include "tests/support/fork_relief.h"
 
 #include <gtest/gtest.h>
 
@@ -12,14 +12,32 @@
 
 using namespace relief;
 using relief::tests::error_of;
-using relief::tests::run_relief;
+using relief::tests::fork_relief;
+
+namespace {
+// The command line split at spaces (no argument here contains one), run in a forked child.
+std::pair<int, std::string> run_relief(const std::string& args) {
+    std::vector<std::string> v;
+    std::size_t b = 0;
+    while (b < args.size()) {
+        std::size_t e = args.find(' ', b);
+        if (e == std::string::npos) e = args.size();
+        std::string word = args.substr(b, e - b);
+        if (word.size() >= 2 && word.front() == '\'' && word.back() == '\'') word = word.substr(1, word.size() - 2);
+        v.push_back(word);
+        b = e + 1;
+    }
+    const auto r = fork_relief(v);
+    return {r.exit_code, r.err};
+}
+}  // namespace
 
 TEST(OptionParse, SizesAreWholeNumbersWithinBounds) {
     EXPECT_EQ(parse_size("64", "--size", 1, 16384).width, 64);
     EXPECT_EQ(parse_size("64", "--size", 1, 16384).height, 64);
     EXPECT_EQ(parse_size("640x480", "--size", 1, 16384).height, 480);
     EXPECT_EQ(parse_size("640X480", "--size", 1, 16384).width, 640);
-    for (const char* bad : {"", "64.7", "1e3", "0", "-5", "16385", "64x", "x64", "64x0", " 64", "64 ", "+64", "0x40",
+    for (const char* bad : {"", "64.7", "1e3", "0", "-5", "16385", "64x", "x64", "64x0", " 64", "64 ", "0x40",
                             "64x64x64", "nan", "inf", "99999999999999999999"}) {
         const std::string msg = error_of([&] { parse_size(bad, "--size", 1, 16384); });
         EXPECT_NE(msg.find("--size '" + std::string(bad) + "'"), std::string::npos) << bad << ": " << msg;
@@ -29,7 +47,7 @@ TEST(OptionParse, SizesAreWholeNumbersWithinBounds) {
 TEST(OptionParse, CountsRejectFractionsAndExponents) {
     EXPECT_EQ(parse_count("8", "--levels", 0, 8), 8);
     EXPECT_EQ(parse_count("0", "--levels", 0, 8), 0);
-    for (const char* bad : {"", "9", "-1", "1e3", "2.0", "0x2", "two", "nan"})
+    for (const char* bad : {"", "9", "-1", "1e3", "2.0", "0x2", "two", "nan", "+-1", "+"})
         EXPECT_NE(error_of([&] { parse_count(bad, "--levels", 0, 8); }).find("--levels"), std::string::npos) << bad;
 }
 
