@@ -377,6 +377,31 @@ void check_bake_inputs(const Mesh& low, const Mesh* cage, const BakeSettings& s)
     }
 }
 
+void check_ray_extents(const Mesh& low, const Mesh* cage, const Mesh& high, double front, double back) {
+    Bounds3 scene = low.bounds();
+    const Bounds3 hb = high.bounds();
+    if (!hb.empty()) scene.add(hb.lo), scene.add(hb.hi);
+    if (cage && !cage->bounds().empty()) scene.add(cage->bounds().lo), scene.add(cage->bounds().hi);
+    const double diag = glm::length(DVec3(scene.hi) - DVec3(scene.lo));
+    double extent = 0;
+    for (int a = 0; a < 3; ++a) extent = std::max({extent, std::abs(double(scene.lo[a])), std::abs(double(scene.hi[a]))});
+    if (!std::isfinite(diag) || !(extent + kMaxRayReachDiagonals * diag < kMaxSceneCoordinate))
+        throw Error(fmt::format("{} / {}: the meshes' coordinates reach {:.6g}; ray casting needs them within +-{:.0e} "
+                                "(rescale the meshes)",
+                                low.name, high.name, extent, kMaxSceneCoordinate));
+    if (!(diag > 1e-30))
+        throw Error(fmt::format("{} / {}: the meshes' bounding box is degenerate (diagonal {:.3g}): nothing to bake",
+                                low.name, high.name, diag));
+    const double limit = kMaxRayReachDiagonals * diag;
+    if (front > limit || back > limit)
+        throw Error(fmt::format("ray distances front {:.6g} / back {:.6g} (--extrusion, --max-distance) exceed {:g} x the "
+                                "scene's bounding-box diagonal ({:.6g} world units): the limit is {:.6g}. Rays that long "
+                                "start outside the scene anyway and only lose float precision; give distances in the "
+                                "meshes' units",
+                                front, back, kMaxRayReachDiagonals, diag, limit),
+                    ErrorKind::Usage);
+}
+
 BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, const BakeSettings& settings) {
     check_bake_inputs(low, cage, settings);
     SceneOptions so;
@@ -403,6 +428,7 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
     if (s.front_world >= 0.0) res.distances.front = s.front_world;
     if (s.back_world >= 0.0) res.distances.back = s.back_world;
     const double front = res.distances.front, back = res.distances.back;
+    check_ray_extents(low, cage, high, front, back);
     if (!(front + back > 0.0))
         throw Error("the ray segment is empty: front and back distances are both 0", ErrorKind::Usage);
 

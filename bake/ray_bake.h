@@ -147,6 +147,21 @@ struct BakeResult {
 /// before loading the high poly.
 void check_bake_inputs(const Mesh& low, const Mesh* cage, const BakeSettings& settings);
 
+/// Longest ray distance (front or back) accepted, in diagonals of the scene's bounding box
+/// (low, high and cage together). Beyond one diagonal an auto-cage ray already starts outside
+/// the scene, so longer rays hit the same surfaces; they only lose float precision (measured
+/// on the bumpy sphere at 256^2: 10 x D matches the default to 0.0001 deg mean, 100 x D misses
+/// 2 texels, 1000 x D 74, and 1e18 world units misses everything; 1e20 ended in an Embree
+/// assertion). docs/bake.md.
+constexpr double kMaxRayReachDiagonals = 10.0;
+/// Largest |coordinate| (plus the ray reach) of a scene Embree is given.
+constexpr double kMaxSceneCoordinate = 1e15;
+
+/// Throws relief::Error (Usage) naming the limit when a ray distance exceeds
+/// kMaxRayReachDiagonals x the scene's diagonal, and (Input) when the meshes' coordinates
+/// are beyond kMaxSceneCoordinate. Called by bake_from_high.
+void check_ray_extents(const Mesh& low, const Mesh* cage, const Mesh& high, double front, double back);
+
 /// Bakes against a prebuilt scene of `high` (the same mesh the scene was built from).
 /// Throws relief::Error if no ray hits the high poly at all, or no texel is covered.
 BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, const EmbreeScene& scene,
