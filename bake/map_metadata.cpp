@@ -2,6 +2,10 @@
 
 #include "core/error.h"
 #include "core/version.h"
+#include "mesh/assets.h"
+
+#include <charconv>
+#include <cmath>
 
 #include <array>
 #include <utility>
@@ -41,6 +45,26 @@ std::optional<TangentFrame> parse_tangent_frame(std::string_view s) { return par
 std::optional<NormalSpace> parse_normal_space(std::string_view s) { return parse_in(kSpaces, s); }
 std::optional<GreenConvention> parse_green_convention(std::string_view s) { return parse_in(kGreens, s); }
 std::optional<NormalEncoding> parse_normal_encoding(std::string_view s) { return parse_in(kEncodings, s); }
+
+HeightMapScale read_height_map_scale(const Image& image, const std::string& path) {
+    HeightMapScale r;
+    auto number = [&](const char* key, bool positive) -> std::optional<double> {
+        const auto it = image.attributes.find(key);
+        if (it == image.attributes.end()) return std::nullopt;
+        const std::string& text = it->second;
+        double v = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        const bool ok = !text.empty() && ec == std::errc{} && end == text.data() + text.size() && std::isfinite(v) &&
+                        (!positive || v > 0);
+        if (ok) return v;
+        r.problems.push_back(path + ": invalid " + key + " '" + text + "' (expected a " +
+                             (positive ? "positive " : "") + "finite number); ignored");
+        return std::nullopt;
+    };
+    r.height_scale = number(kMetaHeightScale, false);
+    r.extent = number(kMetaExtent, true);
+    return r;
+}
 
 void set_normal_map_info(Image& image, const NormalMapInfo& info) {
     image.attributes[kMetaKind] = "normal";

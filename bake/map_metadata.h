@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace relief {
 
@@ -55,6 +56,18 @@ inline constexpr const char* kMetaGenerator = "relief:generator";
 inline constexpr const char* kMetaOptions = "relief:options";
 /// The up-to-date key of the job that wrote the file (jobs/job_key.h).
 inline constexpr const char* kMetaJobKey = "relief:job-key";
+
+/// A height map's world scale (relief:height_scale, relief:extent; mesh/assets.h), as written by
+/// relief demo. A key that is absent is nullopt; a key that is present but not a finite
+/// number (or, for the extent, not positive) is nullopt too and described in `problems`
+/// ("PATH: invalid relief:extent '0' (expected a positive finite number); ignored"), so a
+/// caller can tell "no metadata" from "bad metadata" and warn.
+struct HeightMapScale {
+    std::optional<double> height_scale;
+    std::optional<double> extent;
+    std::vector<std::string> problems;
+};
+HeightMapScale read_height_map_scale(const Image& image, const std::string& path);
 
 /// Writes the map description into image.attributes (kind "normal").
 void set_normal_map_info(Image& image, const NormalMapInfo& info);

@@ -304,6 +304,31 @@ bool png_header(const std::string& path, uint32_t& w, uint32_t& h, int& bit_dept
     return true;
 }
 
+// Walks a PNG's chunks (length, type, data, CRC) without reading their data: a chunk that
+// claims more bytes than the file has left is refused here, before libpng allocates for it (a
+// tEXt chunk claiming 2 GB made OpenImageIO's open() allocate 2 GB). Returns "" or the problem.
+std::string png_chunk_problem(const std::string& path, uintmax_t file_size) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return "";
+    std::string problem;
+    uint64_t pos = 8;
+    unsigned char h[8];
+    while (pos + 12 <= file_size) {
+        if (std::fseek(f, long(pos), SEEK_SET) != 0 || std::fread(h, 1, 8, f) != 8) break;
+        const uint64_t len = (uint64_t(h[0]) << 24) | (uint64_t(h[1]) << 16) | (uint64_t(h[2]) << 8) | h[3];
+        if (len > 0x7fffffffu || pos + 12 + len > file_size) {
+            problem = fmt::format("PNG chunk '{}' at byte {} claims {} bytes, but the file has only {} left",
+                                  std::string(reinterpret_cast<const char*>(h + 4), 4), pos, len,
+                                  file_size - std::min<uint64_t>(file_size, pos + 12));
+            break;
+        }
+        if (std::memcmp(h + 4, "IEND", 4) == 0) break;
+        pos += 12 + len;
+    }
+    std::fclose(f);
+    return problem;
+}
+
 PixelDataBound pixel_data_bound(const std::string& path, const std::string& format, const OIIO::ImageSpec& spec) {
     PixelDataBound b;
     const double w = spec.width, h = spec.height;
@@ -352,27 +377,47 @@ PixelDataBound pixel_data_bound(const std::string& path, const std::string& form
     return b;
 }
 
-}  // namespace
 
-Image read_image(const std::string& path) {
+struct OpenedImage {
+    std::unique_ptr<OIIO::ImageInput> in;
+    OIIO::ImageSpec spec;
+    std::string format;
+};
+
+// Opens an image and checks its header against the limits and its file's size; nothing of
+// the pixels is allocated yet. Every refusal is an input error naming the file.
+OpenedImage open_checked(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
     if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory, not an image");
     const auto file_size = std::filesystem::file_size(path, ec);
     if (ec) throw Error(path + ": cannot read: " + ec.message());
     if (file_size == 0) throw Error(path + ": the file is empty (0 bytes)");
+    {
+        unsigned char sig[8] = {};
+        if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+            const std::size_t n = std::fread(sig, 1, 8, f);
+            std::fclose(f);
+            if (n == 8 && std::memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0) {
+                const std::string problem = png_chunk_problem(path, file_size);
+                if (!problem.empty()) throw Error(path + ": " + problem + ": the file is truncated or corrupt");
+            }
+        }
+    }
     // Data maps use all four channels of a PNG for data (the cosine map): read alpha as
     // stored, not premultiplied into the colour channels.
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) {
+    OpenedImage o;
+    o.in = OIIO::ImageInput::open(path, &config);
+    if (!o.in) {
         std::string msg = OIIO::geterror();
         if (msg.empty()) msg = "not an image OpenImageIO can read";
         throw Error(path + ": cannot read image: " + msg);
     }
-    const OIIO::ImageSpec spec = in->spec();
-    const std::string format = in->format_name();
+    o.spec = o.in->spec();
+    o.format = o.in->format_name();
+    const OIIO::ImageSpec& spec = o.spec;
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
         throw Error(fmt::format("{}: image is empty ({}x{}, {} channels)", path, spec.width,
                                 spec.height, spec.nchannels));
@@ -384,7 +429,7 @@ Image read_image(const std::string& path) {
         throw Error(fmt::format("{}: {} channels is more than relief reads ({})", path, spec.nchannels,
                                 kMaxImageChannels));
     if (spec.deep) throw Error(path + ": deep images are not supported");
-    const PixelDataBound bound = pixel_data_bound(path, format, spec);
+    const PixelDataBound bound = pixel_data_bound(path, o.format, spec);
     if (bound.raw_bytes > bound.max_ratio * double(file_size) + 4096.0)
         throw Error(fmt::format("{}: the header claims {}x{} with {} channels ({:.0f} bytes of pixel data), but the file "
                                 "has only {} bytes, fewer than {} compression ({}) could hold: the file is truncated "
@@ -392,6 +437,21 @@ Image read_image(const std::string& path) {
                                 path, spec.width, spec.height, spec.nchannels, bound.raw_bytes, file_size,
                                 bound.codec, bound.max_ratio == 1 ? std::string("no compression: 1:1")
                                                                   : fmt::format("at best {:.0f}:1", bound.max_ratio)));
+    return o;
+}
+
+}  // namespace
+
+ImageHeader read_image_header(const std::string& path) {
+    const OpenedImage o = open_checked(path);
+    return {o.spec.width, o.spec.height, o.spec.nchannels, int(o.spec.format.size())};
+}
+
+Image read_image(const std::string& path) {
+    OpenedImage o = open_checked(path);
+    const OIIO::ImageSpec& spec = o.spec;
+    const std::string& format = o.format;
+    auto& in = o.in;
     check_memory_budget(add_sat(kProcessBaselineBytes,
                                 estimate_image_read_bytes(spec.width, spec.height, spec.nchannels,
                                                           int64_t(spec.format.size()))),

@@ -54,6 +54,14 @@ constexpr int kMaxImageChannels = 64;
 /// attributes) is returned in Image::attributes.
 Image read_image(const std::string& path);
 
+/// What a file's header says, without reading its pixels (for memory estimates).
+struct ImageHeader {
+    int width = 0, height = 0, channels = 0;
+    int bytes_per_sample = 1;
+};
+/// Throws relief::Error (Input) naming the file like read_image() when it cannot be opened.
+ImageHeader read_image_header(const std::string& path);
+
 /// Writes atomically (core/atomic_file.h) through a proxy whose every write(2) is checked:
 /// throws relief::Error (kind Output) naming the path and the reason on any failure (a full
 /// disk, a file-size limit, an I/O error, OpenImageIO's own error string after each call, the

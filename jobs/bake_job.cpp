@@ -4,7 +4,11 @@
 #include "jobs/bake_job.h"
 
 #include "bake/height_resample.h"
+#include "bake/bake_memory.h"
 #include "core/atomic_file.h"
+#include "core/image_io.h"
+#include "core/memory_budget.h"
+#include "core/parallel.h"
 #include "core/error.h"
 #include "jobs/cache.h"
 #include "jobs/report_format.h"
@@ -174,31 +178,26 @@ OptionTable<BakeJob> make_bake_options() {
     return t;
 }
 
-// A metadata number, or NaN when absent or not a finite number.
-double metadata_number(const Image& img, const char* key) {
-    const std::string text = img.attribute(key);
-    double v = std::numeric_limits<double>::quiet_NaN();
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || !std::isfinite(v))
-        return std::numeric_limits<double>::quiet_NaN();
-    return v;
-}
-
 // --scale when not given. A height map that says what a stored 1.0 is in world units
 // (relief:height_scale) and how wide it is in world units (relief:extent), as relief demo's
 // do, has scale = height_scale * width / extent texels (docs/maps.md section 1); any other
-// map gets 1, as before, and the log says so.
+// map gets 1, as before, and the log says so. Metadata that is present but invalid (a NaN
+// scale, a zero extent) is warned about, naming the file and the key, and ignored.
 double scale_from_metadata(const JobLog& log, const Image& height, const std::string& path) {
-    const double hs = metadata_number(height, kMetaHeightScale);
-    const double extent = metadata_number(height, kMetaExtent);
-    if (std::isfinite(hs) && std::isfinite(extent) && extent > 0) {
-        const double scale = hs * height.width / extent;
+    const HeightMapScale m = read_height_map_scale(height, path);
+    for (const auto& p : m.problems) log.warning(p);
+    if (m.height_scale && m.extent) {
+        const double scale = *m.height_scale * height.width / *m.extent;
         log.info(fmt::format("relief bake: --scale {:.6g} texels from {}'s metadata (height_scale {:.6g}, "
-                             "extent {:.6g}, {} texels wide)", scale, path, hs, extent, height.width));
+                             "extent {:.6g}, {} texels wide)", scale, path, *m.height_scale, *m.extent, height.width));
         return scale;
     }
-    log.info(fmt::format("relief bake: {} has no relief:height_scale/relief:extent metadata; --scale 1 "
-                         "(a stored 1.0 is one texel high)", path));
+    if (m.problems.empty())
+        log.info(fmt::format("relief bake: {} has no relief:height_scale/relief:extent metadata; --scale 1 "
+                             "(a stored 1.0 is one texel high)", path));
+    else
+        log.info(fmt::format("relief bake: {}'s relief:height_scale/relief:extent metadata is incomplete or invalid; "
+                             "--scale 1 (a stored 1.0 is one texel high)", path));
     return 1.0;
 }
 
@@ -279,6 +278,26 @@ void run_height(const BakeJob& o, const JobContext& ctx, const JobLog& log, Bake
         MeshLoadOptions lo;
         lo.require_uvs = true;
         low = load(ctx, o.low, lo);
+    }
+    {  // The whole bake's peak, from the height map's header, before anything big is allocated.
+        const ImageHeader hh = read_image_header(o.height);
+        BakeMemoryInputs m;
+        m.width = o.size ? o.size->first : hh.width;
+        m.height = o.size ? o.size->second : hh.height;
+        m.samples = s.samples;
+        m.tangent = true;
+        m.object = need_object;
+        m.coverage = o.alpha;
+        m.maps_written = int(o.maps.size());
+        m.write_threads = thread_count(ctx.threads);
+        if (low) {
+            m.low_vertices = int64_t(low->mesh.positions.size());
+            m.low_triangles = int64_t(low->mesh.triangles.size());
+        }
+        m.height_width = hh.width;
+        m.height_height = hh.height;
+        m.height_channels = hh.channels;
+        check_memory_budget(estimate_bake_memory(m), fmt::format("baking {}x{} from {}", m.width, m.height, o.height));
     }
     const Image height = read_image(o.height);
     t.load = seconds_since(t0);
@@ -399,6 +418,24 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
     for (const auto& wmsg : high_loaded->report.warnings) log.warning(wmsg);
     check_stop(ctx);
 
+    {  // The whole bake's peak, now that the meshes' sizes are known, before the BVH and fields.
+        BakeMemoryInputs m;
+        m.width = s.width;
+        m.height = s.height;
+        m.samples = s.samples;
+        m.tangent = true;
+        m.object = true;
+        m.coverage = o.alpha;
+        m.distance = wants(o, BakeMap::Height);
+        m.maps_written = int(o.maps.size());
+        m.write_threads = thread_count(ctx.threads);
+        m.low_vertices = int64_t(low->positions.size());
+        m.low_triangles = int64_t(low->triangles.size());
+        m.high_vertices = int64_t(high.positions.size());
+        m.high_triangles = int64_t(high.triangles.size());
+        check_memory_budget(estimate_bake_memory(m), fmt::format("baking {}x{} from {} ({} triangles)", s.width,
+                                                                  s.height, o.high, high.triangles.size()));
+    }
     if (!o.bvh) {
         // Embree's Morton builder (low) builds ~5x faster than the binned SAH one (medium)
         // but traces ~10 % slower; measured break-even (bench BM_BvhBuild, BM_Trace) near 16
@@ -531,9 +568,12 @@ JobResult run(const BakeJob& o, const JobContext& ctx) {
     w.nthreads = ctx.threads;
     w.job_key = ctx.job_key;
 
-    // Outputs: every path checked before any expensive work, so a bad one writes nothing.
+    // Outputs: every path checked before any expensive work, so a bad one writes nothing, and
+    // none may be one of the inputs (same device and inode: another spelling or a link too).
     const std::vector<std::string> out_paths = output_paths(o);
+    const std::vector<std::string> in_paths = input_paths(o);
     for (const std::string& p : out_paths) {
+        check_output_not_input(p, in_paths, p == o.output ? "-o" : "output");
         check_writable_path(p);
         if (!can_write_image_format(p))
             throw Error(p + ": no image format writes this extension (use .png, .exr, .tif, ...)", ErrorKind::Usage);

@@ -131,7 +131,7 @@ Manifest parse_manifest(const std::string& text, const std::string& name, const 
     json root;
     try {
         root = json::parse(text, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
         throw Error(fmt::format("{}: malformed JSON: {}", name, e.what()));
     }
     if (!root.is_object()) throw Error(name + ": a manifest is a JSON object with a \"jobs\" list");

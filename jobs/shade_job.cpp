@@ -4,6 +4,12 @@
 #include "jobs/shade_job.h"
 
 #include "core/atomic_file.h"
+#include "core/image_io.h"
+#include "core/memory_budget.h"
+#include "core/parallel.h"
+#include "shade/shade_memory.h"
+
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "jobs/cache.h"
 #include "mesh/load.h"
@@ -260,6 +266,34 @@ JobResult run(const ShadeJob& o, const JobContext& ctx, std::string* details) {
     const TextureWrap wrap = st.wrap;
     const NormalMapOverrides ov = overrides_from(o);
 
+    // None of the outputs may be one of the inputs (same device and inode).
+    check_output_not_input(o.output, input_paths(o), "-o");
+    if (!o.linear_output.empty()) check_output_not_input(o.linear_output, input_paths(o), "--linear-output");
+    {  // The render's peak, from the maps' headers and the frame size, before anything big is allocated.
+        ShadeMemoryInputs m;
+        m.width = st.width_px;
+        m.height = st.height_px;
+        m.threads = thread_count(ctx.threads);
+        m.turntable_views = o.turntable;
+        m.linear_output = !o.linear_output.empty();
+        auto add_map = [&](const std::string& path, int64_t decoded) {
+            if (path.empty()) return;
+            const ImageHeader h = read_image_header(path);
+            m.maps.push_back({h.width, h.height, h.channels, decoded});
+            if (o.mesh.empty() && !o.size && path == o.normal_map) {  // the texture preview's frame is the map's size
+                m.width = h.width;
+                m.height = h.height;
+            }
+        };
+        add_map(o.normal_map, 3 + 5);  // the normals, and the cosine map some methods derive from them
+        add_map(o.cosine_map, 5);
+        add_map(o.height_map, 1);
+        add_map(o.color_map, 3);
+        check_memory_budget(estimate_shade_memory(m),
+                            fmt::format("rendering {}x{}{}", m.width, m.height,
+                                        o.turntable > 0 ? fmt::format(" x {} turntable views", o.turntable) : std::string()));
+    }
+
     std::optional<LoadedNormalMap> normals;
     if (!o.normal_map.empty()) normals = load_normal_map(o.normal_map, ov, wrap, report);
 
@@ -350,6 +384,7 @@ JobResult run(const ShadeJob& o, const JobContext& ctx, std::string* details) {
     }
     ShadeScene scene = make_shade_scene(*mesh, normals ? &normals->texture : nullptr, info, cosine ? &*cosine : nullptr,
                                         height ? &*height : nullptr, colour ? &*colour : nullptr);
+    scene.normal_map_name = !o.normal_map.empty() ? o.normal_map : o.cosine_map;
     const auto t_ready = Clock::now();
     check_stop(ctx);
 

@@ -8,6 +8,8 @@
 #include <OpenColorIO/OpenColorIO.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <functional>
 #include <vector>
 
 namespace OCIO = OCIO_NAMESPACE;
@@ -45,27 +47,64 @@ struct Resolved {
     std::string input, display, view;
 };
 
+std::string names(int n, const std::function<const char*(int)>& name) {
+    std::string s;
+    for (int i = 0; i < n; ++i) s += std::string(s.empty() ? "" : ", ") + name(i);
+    return s.empty() ? "none" : s;
+}
+
 Resolved resolve(const ColourOptions& o) {
     Resolved r;
+    // Where the config comes from, named before anything can fail.
+    std::string file;
+    if (!o.config_path.empty()) {
+        file = o.config_path;
+        r.source = "--colorconfig " + o.config_path;
+    } else if (const char* env = std::getenv("OCIO"); env && *env) {
+        file = env;
+        r.source = std::string("$OCIO=") + env;
+    } else {
+        r.source = "built-in sRGB";
+    }
+    if (!file.empty()) {
+        std::error_code ec;
+        if (!std::filesystem::exists(file, ec))
+            throw Error(fmt::format("colour config {}: no such file", r.source), ErrorKind::Input);
+        if (std::filesystem::is_directory(file, ec))
+            throw Error(fmt::format("colour config {}: is a directory, not an OpenColorIO config", r.source),
+                        ErrorKind::Input);
+    }
     try {
-        if (!o.config_path.empty()) {
-            r.config = OCIO::Config::CreateFromFile(o.config_path.c_str());
-            r.source = o.config_path;
-        } else if (const char* env = std::getenv("OCIO"); env && *env) {
-            r.config = OCIO::Config::CreateFromFile(env);
-            r.source = std::string("$OCIO=") + env;
-        } else {
-            r.config = builtin_config();
-            r.source = "built-in sRGB";
-        }
+        r.config = file.empty() ? builtin_config() : OCIO::Config::CreateFromFile(file.c_str());
         r.input = o.input_space.empty() ? std::string(r.config->getColorSpace(OCIO::ROLE_SCENE_LINEAR)
                                                           ? r.config->getColorSpace(OCIO::ROLE_SCENE_LINEAR)->getName()
                                                           : "")
                                         : o.input_space;
-        r.display = o.display.empty() ? r.config->getDefaultDisplay() : o.display;
-        r.view = o.view.empty() ? r.config->getDefaultView(r.display.c_str()) : o.view;
+        const OCIO::ConstConfigRcPtr& cfg = r.config;
+        const std::string displays =
+            names(cfg->getNumDisplays(), [&](int i) { return cfg->getDisplay(i); });
+        if (!o.display.empty()) {
+            bool known = false;
+            for (int i = 0; i < cfg->getNumDisplays(); ++i) known = known || o.display == cfg->getDisplay(i);
+            if (!known)
+                throw Error(fmt::format("--display '{}': colour config {} has no such display (displays: {})",
+                                        o.display, r.source, displays),
+                            ErrorKind::Usage);
+        }
+        r.display = o.display.empty() ? cfg->getDefaultDisplay() : o.display;
+        if (!o.view.empty()) {
+            const char* d = r.display.c_str();
+            bool known = false;
+            for (int i = 0; i < cfg->getNumViews(d); ++i) known = known || o.view == cfg->getView(d, i);
+            if (!known)
+                throw Error(fmt::format("--view '{}': display '{}' of colour config {} has no such view (views: {})",
+                                        o.view, r.display, r.source,
+                                        names(cfg->getNumViews(d), [&](int i) { return cfg->getView(d, i); })),
+                            ErrorKind::Usage);
+        }
+        r.view = o.view.empty() ? cfg->getDefaultView(r.display.c_str()) : o.view;
     } catch (const OCIO::Exception& e) {
-        throw Error(fmt::format("colour config {}: {}", r.source.empty() ? o.config_path : r.source, e.what()));
+        throw Error(fmt::format("colour config {}: {}", r.source, e.what()));
     }
     if (r.input.empty()) throw Error("colour config " + r.source + ": has no scene_linear role; pass --colorspace");
     return r;

@@ -173,7 +173,8 @@ void check_methods(const ShadeScene& scene, const ShadeSettings& st) {
     if (m.tangent != TangentTransform::Tbn && m.relief != ReliefMethod::None && !uses_cosine_map(m.relief)) {
         if (!tangent_map || scene.normal_info.frame != TangentFrame::NormalOnly)
             throw Error("shade: tangent transform '" + std::string(to_string(m.tangent)) +
-                            "' works in the seed's normal-only frame; this map is " +
+                            "' works in the seed's normal-only frame; " +
+                            (scene.normal_map_name.empty() ? std::string("this map") : scene.normal_map_name) + " is " +
                             (tangent_map ? std::string(to_string(scene.normal_info.frame)) + " (use tangent=tbn)"
                                          : std::string("not a tangent-space map")),
                         ErrorKind::Usage);

@@ -26,6 +26,7 @@ struct ShadeScene {
     const Texture* cosine_map = nullptr;  ///< 5 channels decoded (see shade/maps.h), may be null
     const Texture* height_map = nullptr;  ///< 1 channel, 1 = top, may be null
     const Texture* color_map = nullptr;   ///< scene-linear RGB, may be null
+    std::string normal_map_name;          ///< the normal (or cosine) map's file, for messages
 };
 
 /// Builds a scene, computing MikkTSpace tangents when a tangent-space MikkTSpace normal map
