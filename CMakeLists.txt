@@ -14,6 +14,7 @@ option(RELIEF_WERROR "Treat warnings as errors" OFF)
 option(RELIEF_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(RELIEF_BUILD_TESTS "Build the test suite" ON)
 option(RELIEF_BUILD_BENCH "Build the benchmarks" ON)
+option(RELIEF_FUZZ "Build the libFuzzer targets (clang; scripts/fuzz.sh)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -80,6 +81,9 @@ add_executable(relief ${CMAKE_CURRENT_SOURCE_DIR}/cli/entry.cpp ${CMAKE_CURRENT_
 target_link_libraries(relief PRIVATE relief_cli)
 relief_warnings(relief)
 
+if(RELIEF_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(RELIEF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,15 +1,32 @@
 #!/usr/bin/env bash
-# Fuzzes the OBJ and PLY readers with libFuzzer + ASan/UBSan (clang from Debian's clang and
-# libclang-rt-14-dev). Usage: scripts/fuzz.sh [seconds]   (default 60)
+# Fuzzes relief's readers with libFuzzer + ASan/UBSan (clang from Debian's clang and
+# libclang-rt-14-dev, installed by scripts/install-deps.sh). Targets (fuzz/):
+#   fuzz_mesh         the OBJ and PLY readers
+#   fuzz_image        image reading and its validation as a height map and a normal map
+#   fuzz_bake_height  `relief bake --height` end to end on tiny maps (the library's bake job)
+# Usage: scripts/fuzz.sh [seconds per target] [target...]   (default 60, all three)
+# Seeds: fuzz/corpus/<target>/ (in the repository) plus tests/data; findings are written to
+# build-fuzz/findings/<target>/ (add each to fuzz/corpus/<target>/ once fixed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-60}
-out=build-fuzz
-mkdir -p "$out/corpus"
-cp tests/data/*.obj tests/data/*.ply tests/data/bad/* "$out/corpus/" 2>/dev/null || true
-clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-  -DGLM_FORCE_XYZW_ONLY -DGLM_FORCE_CTOR_INIT -I. \
-  fuzz/fuzz_mesh.cpp mesh/obj_reader.cpp mesh/ply_reader.cpp mesh/load.cpp mesh/mesh.cpp \
-  mesh/openmesh_reader.cpp core/atomic_file.cpp \
-  -lOpenMeshCore -lfmt -o "$out/fuzz_mesh"
-"$out/fuzz_mesh" -max_total_time="$secs" -max_len=65536 -rss_limit_mb=4096 "$out/corpus"
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_mesh fuzz_image fuzz_bake_height)
+flags="-O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DRELIEF_FUZZ=ON -DRELIEF_BUILD_TESTS=OFF -DRELIEF_BUILD_BENCH=OFF >/dev/null
+cmake --build build-fuzz -j2 --target "${targets[@]}"
+export ASAN_OPTIONS=detect_leaks=0:allocator_may_return_null=1
+for t in "${targets[@]}"; do
+  work=build-fuzz/work/$t findings=build-fuzz/findings/$t
+  mkdir -p "$work" "$findings"
+  case $t in
+    fuzz_mesh) cp tests/data/*.obj tests/data/*.ply tests/data/bad/* tests/data/hostile/meshes/* "$work/" 2>/dev/null || true ;;
+    *) : ;;
+  esac
+  echo "== $t: $secs s"
+  build-fuzz/$t -max_total_time="$secs" -max_len=65536 -rss_limit_mb=2048 -timeout=30 \
+    -artifact_prefix="$findings/" -print_final_stats=1 "$work" "fuzz/corpus/$t" 2>&1 | tail -15
+done

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <exception>
+#include <filesystem>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +25,17 @@ std::string slurp_and_remove(const std::string& path) {
     return s;
 }
 
+// Threads of this process: a forked child has only the calling one, so library state that
+// other threads own (oneTBB's workers, OpenEXR's pool) would hang the child.
+int thread_count() {
+    int n = 0;
+    std::error_code ec;
+    for (auto it = std::filesystem::directory_iterator("/proc/self/task", ec);
+         !ec && it != std::filesystem::directory_iterator(); it.increment(ec))
+        ++n;
+    return n;
+}
+
 int temp_file(std::string& path) {
     char name[] = "/tmp/relief-fork-XXXXXX";
     const int fd = ::mkstemp(name);
@@ -39,6 +51,9 @@ ChildResult fork_relief(const std::vector<std::string>& args, const ForkOptions&
     const int out_fd = temp_file(out_path), err_fd = temp_file(err_path);
     std::fflush(stdout);
     std::fflush(stderr);
+    // With other threads running, the child execs the relief executable instead (safe after
+    // fork, ~0.4 s slower per run).
+    const bool exec_binary = thread_count() > 1;
     const auto t0 = std::chrono::steady_clock::now();
     const pid_t pid = ::fork();
     if (pid == 0) {
@@ -56,6 +71,10 @@ ChildResult fork_relief(const std::vector<std::string>& args, const ForkOptions&
         std::vector<char*> argv;
         for (auto& s : storage) argv.push_back(s.data());
         argv.push_back(nullptr);
+        if (exec_binary) {
+            ::execv(RELIEF_BINARY, argv.data());
+            ::_exit(127);
+        }
         const int rc = cli::relief_main(static_cast<int>(storage.size()), argv.data());
         std::fflush(stdout);
         std::fflush(stderr);

@@ -2,9 +2,11 @@
 // Runs relief's command line (cli::relief_main, linked into the tests) in a forked child:
 // the exit code or the signal, the peak memory (wait4's ru_maxrss), what it printed, with a
 // timeout. Fast where starting the relief executable is not (~0.4 s of dynamic loading per
-// process, debian-deps.md trap G): the bad-input corpus runs hundreds of commands. The parent
-// must not have started threads (oneTBB, OpenImageIO pools) that the child would need: call
-// it from a test that does nothing else in-process, in its own ctest entry.
+// process, debian-deps.md trap G): the bad-input corpus runs hundreds of commands. A child
+// only has the forking thread, so thread pools the parent started (oneTBB, OpenEXR) would
+// hang it: when the parent has other threads, the child execs the relief executable instead
+// (RELIEF_BINARY, the same command line, slower). Each suite is its own ctest process, so a
+// suite that only forks stays on the fast path.
 #include <functional>
 #include <string>
 #include <vector>
