@@ -11,6 +11,7 @@
 #include <chrono>
 #include <csignal>
 #include <fcntl.h>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <sys/wait.h>
@@ -58,6 +59,18 @@ const std::string& big_height_map() {
         return p;
     }();
     return path;
+}
+
+// Whether process `pid` has `path` open (its /proc/PID/fd links).
+bool has_open(pid_t pid, const std::string& path) {
+    std::error_code ec;
+    const auto want = std::filesystem::canonical(path, ec);
+    for (auto it = std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec);
+         !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+        std::error_code e2;
+        if (std::filesystem::read_symlink(it->path(), e2) == want) return true;
+    }
+    return false;
 }
 
 // Starts the relief executable with stderr to `err`; returns its pid.
@@ -123,7 +136,12 @@ TEST(Interrupt, SignalsBeforeAndDuringTheWriteKeepThePreviousOutput) {
                 std::this_thread::sleep_for(std::chrono::milliseconds(1));
             ASSERT_TRUE(temp_seen) << "the bake never reached its write";
         } else {
-            std::this_thread::sleep_for(std::chrono::milliseconds(300));
+            // Once it has the height map open, main has installed its handlers and the bake
+            // has not reached its write.
+            bool reading = false;
+            while (!(reading = has_open(pid, height)) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+                std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            ASSERT_TRUE(reading) << "the bake never opened its input";
             ASSERT_FALSE(has_temporary(dir)) << "already writing: not 'before the write'";
         }
         ::kill(pid, c.sig);

@@ -36,6 +36,11 @@ int thread_count() {
     return n;
 }
 
+// Threads that exist before main(): shared libraries' own (liblog4cplus, pulled in through
+// OpenImageIO, starts a 4-thread pool at load), which relief never uses. Only threads started
+// after them (oneTBB's workers, OpenEXR's pool) make a forked child unsafe.
+const int g_threads_at_start = thread_count();
+
 int temp_file(std::string& path) {
     char name[] = "/tmp/relief-fork-XXXXXX";
     const int fd = ::mkstemp(name);
@@ -53,7 +58,7 @@ ChildResult fork_relief(const std::vector<std::string>& args, const ForkOptions&
     std::fflush(stderr);
     // With other threads running, the child execs the relief executable instead (safe after
     // fork, ~0.4 s slower per run).
-    const bool exec_binary = thread_count() > 1;
+    const bool exec_binary = thread_count() > g_threads_at_start;
     const auto t0 = std::chrono::steady_clock::now();
     const pid_t pid = ::fork();
     if (pid == 0) {
