@@ -26,7 +26,12 @@ using relief::tests::ScratchDir;
 
 namespace {
 
+// AddressSanitizer's shadow memory and quarantine add to every run's resident set.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr long kMaxRssBytes = 3L << 30;
+#else
 constexpr long kMaxRssBytes = 1L << 30;
+#endif
 const std::string kCorpus = std::string(RELIEF_TEST_DATA) + "/hostile";
 
 struct Entry {
@@ -123,6 +128,11 @@ TEST(HostileCorpus, EveryCommandRefusesOrHandlesEveryFile) {
             else if (r.exit_code != 0 && r.err.find(base) == std::string::npos && r.err.find("--") == std::string::npos &&
                      r.err.find("-o ") == std::string::npos)
                 problems.push_back(what + "the message names neither the file nor an option:\n" + r.err);
+            // Under scripts/sanitize.sh a child's sanitizer report goes to its own stderr.
+            if (r.err.find("runtime error:") != std::string::npos ||
+                r.err.find("ERROR: AddressSanitizer") != std::string::npos ||
+                r.err.find("ERROR: LeakSanitizer") != std::string::npos)
+                problems.push_back(what + "sanitizer report:\n" + r.err);
             if (r.maxrss_kb * 1024 > kMaxRssBytes)
                 problems.push_back(what + "peak memory " + std::to_string(r.maxrss_kb / 1024) + " MiB");
             for (const std::string& left : out.entries()) {
