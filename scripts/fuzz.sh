@@ -33,6 +33,6 @@ for t in "${targets[@]}"; do
     *) : ;;
   esac
   echo "== $t: $secs s"
-  build-fuzz/$t -max_total_time="$secs" -max_len=65536 -rss_limit_mb=2048 -timeout=30 \
+  build-fuzz/fuzz/$t -max_total_time="$secs" -max_len=65536 -rss_limit_mb=2048 -timeout=30 \
     -artifact_prefix="$findings/" -print_final_stats=1 "$work" "fuzz/corpus/$t" 2>&1 | tail -15
 done
