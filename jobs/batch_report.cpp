@@ -24,6 +24,7 @@ std::string_view kind_text(ErrorKind k) {
         case ErrorKind::Usage: return "usage";
         case ErrorKind::Output: return "output";
         case ErrorKind::Internal: return "internal";
+        case ErrorKind::Cancelled: return "cancelled";
     }
     return "internal";
 }
@@ -32,6 +33,7 @@ ErrorKind kind_from(const std::string& s) {
     if (s == "input") return ErrorKind::Input;
     if (s == "usage") return ErrorKind::Usage;
     if (s == "output") return ErrorKind::Output;
+    if (s == "cancelled") return ErrorKind::Cancelled;
     return ErrorKind::Internal;
 }
 

@@ -3,7 +3,7 @@ file(GLOB _test_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # tests/support: helpers the test files share (only *_test.cpp hold suites).
 file(GLOB _support_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_executable(relief_tests ${_test_src} ${_support_src})
-target_link_libraries(relief_tests PRIVATE relief_jobs relief_shade relief_bake relief_mesh relief_core
+target_link_libraries(relief_tests PRIVATE relief_cli relief_jobs relief_shade relief_bake relief_mesh relief_core
   GTest::gtest_main fmt::fmt TBB::tbb nlohmann_json::nlohmann_json)
 target_compile_definitions(relief_tests PRIVATE
   RELIEF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -506,7 +506,7 @@ std::map<std::string, std::string> files_under(const fs::path& root) {
 
 // kill -9 and Ctrl-C in the middle of a batch, then a second run: the same files, byte for
 // byte, as a run that was never interrupted, and no temporary left anywhere.
-TEST(BatchInterrupt, DISABLED_KilledOrInterruptedThenRerunGivesTheUninterruptedFiles) {
+TEST(BatchInterrupt, KilledOrInterruptedThenRerunGivesTheUninterruptedFiles) {
     BatchDir dir;
     const fs::path ref = dir.path / "ref", work = dir.path / "work";
     fs::create_directories(ref / "in");

@@ -282,7 +282,7 @@ TEST(CliJson, CompareFiguresFromTheirDefinitions) {
                                                " --metric psnr --warn 20 --fail 5");
     EXPECT_EQ(p.status, 1) << p.out;  // 11.9 dB: below the warning, above the failure
     EXPECT_EQ(json::parse(p.out)["result"], "WARNING");
-    // Identical images: PSNR "inf", NMSE 0, PASS.
+    // Identical images: PSNR "inf", NMSE 0, PASS, no non-finite samples.
     const CommandResult same = run_relief_streams("compare --json " + dir.quoted("a.exr") + " " + dir.quoted("a.exr"));
     EXPECT_EQ(same.status, 0);
     const json s = json::parse(same.out);
@@ -374,7 +374,7 @@ TEST(CliExit, VersionAndEveryExitCode) {
     const std::string missing_dir = dir.quoted("no/such/dir/out.png");
     const Case cases[] = {
         // 2: usage
-        {"frobnicate", 2, "subcommand"},
+        {"frobnicate", 2, "unknown command 'frobnicate'"},
         {"mesh subdivide " + low + " " + dir.quoted("o.obj"), 2, "--tolerance"},
         // 3: unreadable or malformed input, named
         {"info " + dir.quoted("broken.obj"), 3, "broken.obj"},
