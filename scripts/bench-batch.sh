@@ -58,12 +58,14 @@ run_processes() {  # THREADS_EACH CONCURRENT
 b1=$(run_batch 1)
 p1=$(run_processes 1 1)
 b2=$(run_batch 2)
+t0=$(now); "$relief" -q -j 2 batch batch.json; s2=$(elapsed "$t0" "$(now)")   # all up to date
 p2=$(run_processes 1 2)
 p2s=$(run_processes 2 1)
-awk -v n="$n" -v b1="$b1" -v p1="$p1" -v b2="$b2" -v p2="$p2" -v p2s="$p2s" 'BEGIN {
+awk -v n="$n" -v s2="$s2" -v b1="$b1" -v p1="$p1" -v b2="$b2" -v p2="$p2" -v p2s="$p2s" 'BEGIN {
   printf "%d assets (968-triangle low, 49,928-triangle high, 512^2), wall clock:\n", n
   printf "  1 thread : relief batch -j 1 %7.2f s (%5.1f assets/s)  %d x relief bake -j 1          %7.2f s (%5.1f/s)  batch %.2fx faster\n", b1, n / b1, n, p1, n / p1, p1 / b1
   printf "  2 threads: relief batch -j 2 %7.2f s (%5.1f assets/s)  %d x relief bake -j 1, 2 at once %7.2f s (%5.1f/s)  batch %.2fx faster\n", b2, n / b2, n, p2, n / p2, p2 / b2
   printf "             %d x relief bake -j 2, one at a time %7.2f s (%5.1f/s)\n", n, p2s, n / p2s
-  printf "  relief batch 1 -> 2 threads: %.2fx\n", b1 / b2 }'
+  printf "  relief batch 1 -> 2 threads: %.2fx\n", b1 / b2
+  printf "  second run, every job up to date: %.2f s (%.1f %% of the first -j 2 run)\n", s2, 100 * s2 / b2 }'
 echo "(assets in $work)"
