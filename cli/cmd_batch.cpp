@@ -4,6 +4,7 @@
 
 #include "cli/commands.h"
 #include "core/atomic_file.h"
+#include "core/cancel.h"
 #include "core/error.h"
 #include "jobs/batch.h"
 
@@ -138,12 +139,16 @@ void write_text_atomically(const std::string& path, const std::string& text) {
     out.commit();
 }
 
+// 128 + the signal that stopped the batch (130 SIGINT, 143 SIGTERM), as a shell reports it.
+int interrupted_exit_code() { return cancel_signal() ? 128 + cancel_signal() : kExitInterrupted; }
+
 int exit_code_of(ErrorKind k) {
     switch (k) {
         case ErrorKind::Input: return kExitInput;
         case ErrorKind::Usage: return kExitUsage;
         case ErrorKind::Output: return kExitOutput;
         case ErrorKind::Internal: return kExitInternal;
+        case ErrorKind::Cancelled: return interrupted_exit_code();
     }
     return kExitInternal;
 }
@@ -167,6 +172,8 @@ int run_batch_command(const GlobalOptions& g, const BatchCommandOptions& o) {
         bo.dry_run = o.dry_run;
         if (!o.shard.empty()) std::tie(bo.shard_index, bo.shard_count) = jobs::parse_shard(o.shard);
         bo.stop = g.stop;
+        // The first SIGINT/SIGTERM stops the batch between tiles/jobs and still reports (main).
+        enable_cooperative_cancel();
         BatchProgress progress(g, o.json, o.dry_run);
         bo.observer = &progress;
         report = jobs::run_batch(m, bo);
@@ -194,7 +201,7 @@ int run_batch_command(const GlobalOptions& g, const BatchCommandOptions& o) {
     // (3) from unwritable outputs (4); jobs not run because an input failed count with it.
     for (const auto& j : report.jobs)
         if (j.status == jobs::JobStatus::Failed) return exit_code_of(j.error_kind);
-    if (report.count(jobs::JobStatus::Interrupted) > 0) return kExitInterrupted;
+    if (report.count(jobs::JobStatus::Interrupted) > 0) return interrupted_exit_code();
     if (report.count(jobs::JobStatus::NotRun) > 0 && !report.dry_run) return kExitInput;
     return kExitOk;
 }

@@ -62,6 +62,8 @@ Action setup_convert(CLI::App& app, const GlobalOptions& g) {
         bo.threads = g.threads;
         bo.force = true;  // a command does what it is told; relief batch skips what is up to date
         bo.stop = g.stop;
+        // As relief batch: the first SIGINT/SIGTERM stops between files and still reports.
+        enable_cooperative_cancel();
         ConvertProgress progress(g);
         bo.observer = &progress;
         const jobs::BatchReport report = jobs::run_batch(m, bo);
@@ -69,7 +71,7 @@ Action setup_convert(CLI::App& app, const GlobalOptions& g) {
         if (!g.quiet || failed > 0) std::fputs(jobs::report_summary(report).c_str(), stderr);
         for (const auto& j : report.jobs)
             if (j.status == jobs::JobStatus::Failed) return exit_code_of(j.error_kind);
-        if (report.count(jobs::JobStatus::Interrupted) > 0) return kExitInterrupted;
+        if (report.count(jobs::JobStatus::Interrupted) > 0) return exit_code_of(ErrorKind::Cancelled);
         return kExitOk;
     };
 }

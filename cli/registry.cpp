@@ -1,5 +1,8 @@
 #include "cli/commands.h"
 
+#include "core/cancel.h"
+#include "core/parse.h"
+
 #include <cstdio>
 
 namespace relief::cli {
@@ -22,8 +25,45 @@ int exit_code_of(ErrorKind kind) {
         case ErrorKind::Usage: return kExitUsage;
         case ErrorKind::Output: return kExitOutput;
         case ErrorKind::Internal: return kExitInternal;
+        case ErrorKind::Cancelled: return cancel_signal() ? 128 + cancel_signal() : kExitInterrupted;
     }
     return kExitInternal;
+}
+
+namespace {
+std::string display_name(const std::string& name) {
+    const std::size_t comma = name.rfind(',');
+    return comma == std::string::npos ? name : name.substr(comma + 1);
+}
+}  // namespace
+
+CLI::Option* add_real_option(CLI::App* cmd, const std::string& name, double& target, const std::string& description,
+                             double lo, double hi, bool lower_open, bool allow_infinite) {
+    const std::string shown = display_name(name);
+    return cmd->add_option_function<std::string>(
+        name,
+        [&target, shown, lo, hi, lower_open, allow_infinite](const std::string& text) {
+            target = parse_real(text, shown, lo, hi, lower_open ? LowerBound::Open : LowerBound::Closed,
+                                allow_infinite ? Infinity::Allow : Infinity::Reject);
+        },
+        description);
+}
+
+CLI::Option* add_count_option(CLI::App* cmd, const std::string& name, int& target, const std::string& description,
+                              int lo, int hi) {
+    const std::string shown = display_name(name);
+    return cmd->add_option_function<std::string>(
+        name, [&target, shown, lo, hi](const std::string& text) { target = int(parse_count(text, shown, lo, hi)); },
+        description);
+}
+
+CLI::Option* add_count_option(CLI::App* cmd, const std::string& name, std::size_t& target,
+                              const std::string& description, int64_t lo, int64_t hi) {
+    const std::string shown = display_name(name);
+    return cmd->add_option_function<std::string>(
+        name,
+        [&target, shown, lo, hi](const std::string& text) { target = std::size_t(parse_count(text, shown, lo, hi)); },
+        description);
 }
 
 void log_info(const GlobalOptions& g, const std::string& message) {

@@ -135,9 +135,10 @@ MetadataItem MetadataItem::integer(std::string name, int value) {
 }
 
 ImageFileInfo read_image_file_info(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
-    if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory, not an image");
+    // read_image's checks of the file and its header first (missing, empty, sizes beyond the
+    // limits, a header claiming more than the file holds, PNG chunks longer than the file,
+    // which would make OpenImageIO's open allocate what they claim).
+    (void)read_image_header(path);
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
     auto in = OIIO::ImageInput::open(path, &config);

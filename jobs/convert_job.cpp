@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image_metadata.h"
+#include "core/memory_budget.h"
 #include "core/parallel.h"
 #include "core/version.h"
 #include "jobs/cache.h"
@@ -19,8 +20,6 @@
 #include "mesh/load.h"
 #include "shade/colour.h"
 #include "shade/maps.h"
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -680,22 +679,24 @@ std::string config_space_name(const std::string& reported, const ColourOptions& 
     return reported;
 }
 
-// Rough peak memory of a conversion, bytes: the input as float, its decoded vectors twice
-// (texture and image), the output's vectors, encoded levels and one quantized copy.
-double estimate_bytes(const ImageFileInfo& info, int out_w, int out_h, bool mip) {
+// Rough peak memory of a conversion, bytes, beyond the process's baseline: the input as
+// float, its decoded vectors twice (texture and image), the output's vectors, encoded levels
+// and one quantized copy; what OpenImageIO holds while reading (one native copy) on top.
+// Measured against the peak RSS in docs/convert.md ("Memory").
+uint64_t estimate_convert_bytes(const ImageFileInfo& info, int out_w, int out_h, bool mip) {
     const double in = double(info.width) * info.height, out = double(out_w) * out_h * (mip ? 4.0 / 3.0 : 1.0);
-    return 4.0 * (in * (info.channels + 4 + 3) + out * (3 + 3 + 6)) + 2.0 * out * 6;
+    const double floats = 4.0 * (in * (info.channels + 4 + 3) + out * (3 + 3 + 6)) + 2.0 * out * 6;
+    const double native = in * info.channels * 4.0;  // at most a float copy while decoding
+    const double total = floats + native;
+    return total >= 1.8e19 ? UINT64_MAX : static_cast<uint64_t>(total);
 }
 
+// Refuses, before anything is read or allocated, a conversion that does not fit the memory
+// budget (core/memory_budget.h: --max-memory, by default 75 % of the machine's or cgroup's).
 void check_memory(const ImageFileInfo& info, int out_w, int out_h, bool mip) {
-    const double need = estimate_bytes(info, out_w, out_h, mip);
-    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
-    if (pages <= 0 || page <= 0) return;
-    const double have = double(pages) * double(page);
-    if (need > have)
-        throw Error(fmt::format("{}: converting {}x{} to {}x{}{} needs about {:.1f} GiB; this machine has {:.1f} GiB",
-                                info.path, info.width, info.height, out_w, out_h, mip ? " with MIP levels" : "",
-                                need / double(1 << 30), have / double(1 << 30)));
+    check_memory_budget(add_sat(kProcessBaselineBytes, estimate_convert_bytes(info, out_w, out_h, mip)),
+                        fmt::format("converting {} ({}x{} to {}x{}{})", info.path, info.width, info.height, out_w,
+                                    out_h, mip ? " with MIP levels" : ""));
 }
 
 // The relief:* metadata of the output: the input's, updated.
@@ -857,15 +858,21 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
             h.height = p.out_h;
             if (o.scale) {
                 h.scale_texels = *o.scale;
-            } else if (const auto m = height_scale_from_metadata(raw)) {
-                h.scale_texels = m->scale_texels;
-                log.info(fmt::format("relief convert: --scale {:.6g} texels from {}'s metadata (height_scale {:.6g}, "
-                                     "extent {:.6g}, {} texels wide)",
-                                     m->scale_texels, o.input, m->height_scale, m->extent, raw.width));
             } else {
-                h.scale_texels = 1.0;
-                log.info(fmt::format("relief convert: {} has no relief:height_scale/relief:extent metadata; "
-                                     "--scale 1 (a stored 1.0 is one texel high)", o.input));
+                // As relief bake --height: height_scale * width / extent texels (docs/maps.md section 1).
+                const HeightMapScale m = read_height_map_scale(raw, o.input);
+                for (const auto& problem : m.problems) log.warning(problem);
+                if (m.height_scale && m.extent) {
+                    h.scale_texels = *m.height_scale * raw.width / *m.extent;
+                    log.info(fmt::format("relief convert: --scale {:.6g} texels from {}'s metadata (height_scale "
+                                         "{:.6g}, extent {:.6g}, {} texels wide)",
+                                         h.scale_texels, o.input, *m.height_scale, *m.extent, raw.width));
+                } else {
+                    h.scale_texels = 1.0;
+                    log.info(fmt::format("relief convert: {} has {} relief:height_scale/relief:extent metadata; "
+                                         "--scale 1 (a stored 1.0 is one texel high)",
+                                         o.input, m.problems.empty() ? "no" : "incomplete or invalid"));
+                }
             }
             vectors = height_to_normals(raw, h);  // MikkTSpace (u, v) frame, OpenGL green, output size
             layout_text = fmt::format("height -> normal (filter {}, scale {:.6g}, wrap {})", to_string(o.height_filter),

@@ -1,5 +1,7 @@
 #include "jobs/options.h"
 
+#include "core/parse.h"
+
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -19,31 +21,14 @@ std::string_view to_string(OptionType t) {
     return "?";
 }
 
+// The table's parsers are core/parse.h's (one parser of option values for the command line,
+// the manifest and every command outside the job tables).
 long long parse_integer_value(const std::string& option, const std::string& text, long long lo, long long hi) {
-    long long v = 0;
-    const char* b = text.data();
-    const char* e = b + text.size();
-    if (b != e && *b == '+') ++b;  // from_chars takes '-' but not '+'
-    const auto [end, ec] = std::from_chars(b, e, v);
-    if (text.empty() || ec != std::errc() || end != e)
-        throw Error(option_error_prefix(option, text) + fmt::format("expected a whole number in [{}, {}]", lo, hi),
-                    ErrorKind::Usage);
-    if (v < lo || v > hi)
-        throw Error(option_error_prefix(option, text) + fmt::format("out of range [{}, {}]", lo, hi), ErrorKind::Usage);
-    return v;
+    return parse_count(text, "--" + option, lo, hi);
 }
 
 double parse_number_value(const std::string& option, const std::string& text, double lo, double hi) {
-    double v = 0;
-    const char* b = text.data();
-    const char* e = b + text.size();
-    if (b != e && *b == '+') ++b;
-    const auto [end, ec] = std::from_chars(b, e, v);
-    if (text.empty() || ec != std::errc() || end != e || !std::isfinite(v))
-        throw Error(option_error_prefix(option, text) + "expected a finite number", ErrorKind::Usage);
-    if (v < lo || v > hi)
-        throw Error(option_error_prefix(option, text) + fmt::format("out of range [{}, {}]", lo, hi), ErrorKind::Usage);
-    return v;
+    return parse_real(text, "--" + option, lo, hi);
 }
 
 bool parse_flag_value(const std::string& option, const std::string& text) {
@@ -53,21 +38,8 @@ bool parse_flag_value(const std::string& option, const std::string& text) {
 }
 
 std::pair<int, int> parse_size_value(const std::string& option, const std::string& text, int max_side) {
-    const std::size_t x = text.find_first_of("xX");
-    auto side = [&](const std::string& part) {
-        long long v = 0;
-        const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
-        if (part.empty() || ec != std::errc() || end != part.data() + part.size() || v < 1 || v > max_side)
-            throw Error(option_error_prefix(option, text) +
-                            fmt::format("expected W or WxH, whole numbers with 1 <= W, H <= {}", max_side),
-                        ErrorKind::Usage);
-        return static_cast<int>(v);
-    };
-    if (x == std::string::npos) {
-        const int n = side(text);
-        return {n, n};
-    }
-    return {side(text.substr(0, x)), side(text.substr(x + 1))};
+    const Size2 s = parse_size(text, "--" + option, 1, max_side);
+    return {s.width, s.height};
 }
 
 std::string join_words(const std::vector<std::string>& items, std::string_view separator) {

@@ -680,7 +680,8 @@ TEST(ConvertMetadata, HeightMapsResizeAsDataAndKeepTheirScale) {
     convert(n);
     HeightToNormalOptions ho;
     ho.filter = HeightFilter::CentralDifference;
-    ho.scale_texels = height_scale_from_metadata(h16)->scale_texels;
+    // The scale the metadata gives, computed here: height_scale * width / extent texels.
+    ho.scale_texels = std::stod(h16.attribute(kMetaHeightScale)) * h16.width / std::stod(h16.attribute(kMetaExtent));
     const Image expect = height_to_normals(h16, ho);
     const Image got = read_image(dir / "n.exr");
     double d = 0;
@@ -861,6 +862,11 @@ TEST(ConvertErrors, BadInputAndImpossibleRequestsNameTheFileAndWriteNothing) {
         std::ifstream f(dir / "n.png", std::ios::binary);
         std::string d((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
         std::ofstream(dir / "cut.png", std::ios::binary) << d.substr(0, d.size() / 2);
+        // Whole chunks and header, garbled pixel data: refused only when the pixels are read.
+        std::string g = d;
+        const std::size_t idat = g.find("IDAT");
+        for (std::size_t i = idat + 4 + 40; i < std::min(g.size(), idat + 4 + 240); ++i) g[i] = char(0x55);
+        std::ofstream(dir / "garbled.png", std::ios::binary) << g;
     }
     struct Case {
         std::function<void(jobs::ConvertJob&)> set;
@@ -920,31 +926,32 @@ TEST(ConvertErrors, BadInputAndImpossibleRequestsNameTheFileAndWriteNothing) {
              j.input_kind = jobs::MapKind::Cosine;
          },
          "n.png: has 3 channels; a cosine map has 4"},
-        // Refusals that the header decides come before the pixels are read: the truncated
+        // Refusals that the header decides come before the pixels are read: the garbled
         // file's header is whole, its pixels are not, and the refusal is what is reported.
+        {[&](jobs::ConvertJob& j) { j.input = dir / "garbled.png"; }, "garbled.png: cannot read pixels"},
         {[&](jobs::ConvertJob& j) {
-             j.input = dir / "cut.png";
+             j.input = dir / "garbled.png";
              j.output = dir / "o.jpg";
          },
          "o.jpg: jpg is a lossy format"},
         {[&](jobs::ConvertJob& j) {
-             j.input = dir / "cut.png";
+             j.input = dir / "garbled.png";
              j.depth = PixelType::Half;
          },
          "o.png: a png file cannot hold half samples"},
         {[&](jobs::ConvertJob& j) {
-             j.input = dir / "cut.png";
+             j.input = dir / "garbled.png";
              j.space = NormalSpace::Object;
          },
          "needs the low poly (--mesh LOW)"},
         {[&](jobs::ConvertJob& j) {
-             j.input = dir / "cut.png";
+             j.input = dir / "garbled.png";
              j.space = NormalSpace::Object;
              j.mesh = dir / "missing.obj";
          },
          "missing.obj: no such file"},
         {[&](jobs::ConvertJob& j) {
-             j.input = dir / "cut.png";
+             j.input = dir / "garbled.png";
              j.store_variance = true;
              j.encoding = jobs::MapEncoding::Cosine;
          },
