@@ -87,14 +87,14 @@ TEST(CompareNonFinite, VerdictsJsonAndExitCodes) {
     r = fork_relief({"compare", inf, inf});
     EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
     EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
-    // JSON: numbers or null; identical images have infinite PSNR: null (before: "inf").
+    // JSON: numbers, "inf" where a figure is infinite (docs/json.md): identical images' PSNR.
     r = fork_relief({"compare", inf, inf, "--json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
-    EXPECT_TRUE(j["psnr_db"].is_null());
+    EXPECT_EQ(j["psnr_db"], "inf");
     EXPECT_EQ(j["nonfinite"]["matched"], 1);
     EXPECT_EQ(j["nonfinite"]["mismatched"], 0);
-    for (const auto& [k, v] : j.items()) EXPECT_FALSE(v.is_string() && (v == "inf" || v == "nan")) << k;
+    for (const auto& [k, v] : j.items()) EXPECT_FALSE(v.is_null() || v == "nan" || v == "-nan") << k;
     r = fork_relief({"compare", nan, ref, "--json"});
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_EQ(nlohmann::json::parse(r.out)["result"], "FAILURE");
