@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "jobs/cache.h"
 #include "jobs/report_format.h"
+#include "jobs/subdivide_step.h"
 #include "mesh/assets.h"
 #include "mesh/load.h"
 #include "mesh/subdivide.h"
@@ -383,15 +384,7 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
         if (!o.cage.empty())
             throw Error("--subdivide cannot be combined with --cage (the cage must keep the low poly's topology)",
                         ErrorKind::Usage);
-        SubdivisionOptions so;
-        so.tolerance_deg = o.subdivide_deg;
-        so.threads = ctx.threads;
-        SubdivisionReport sr;
-        refined = subdivide_adaptive(*low, so, &sr);
-        low = &refined;
-        for (const auto& wmsg : sr.warnings) log.warning(o.low + ": " + wmsg);
-        log.info(fmt::format("subdivided {}: {} -> {} triangles, max deviation {:.2f} deg", o.low, sr.triangles_in,
-                             sr.triangles_out, sr.max_deviation_deg));
+        low = &subdivide_step(*low, o.low, o.subdivide_deg, ctx, log, refined);
     }
     std::shared_ptr<const CachedMesh> cage;
     if (!o.cage.empty()) {

@@ -12,6 +12,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "jobs/cache.h"
+#include "jobs/subdivide_step.h"
 #include "mesh/load.h"
 #include "mesh/subdivide.h"
 #include "shade/maps.h"
@@ -334,15 +335,7 @@ JobResult run(const ShadeJob& o, const JobContext& ctx, std::string* details) {
         // A map baked with `relief bake --subdivide` at the same tolerance matches this mesh
         // exactly (the refinement is deterministic); one baked on the coarse mesh is read
         // through the refined mesh's own interpolated UVs and tangents.
-        SubdivisionOptions so;
-        so.tolerance_deg = o.subdivide_deg;
-        so.threads = ctx.threads;
-        SubdivisionReport sr;
-        refined = subdivide_adaptive(*mesh, so, &sr);
-        mesh = &refined;
-        for (const auto& w : sr.warnings) log.warning(o.mesh + ": " + w);
-        log.info(fmt::format("subdivided {}: {} -> {} triangles, max deviation {:.2f} deg", o.mesh, sr.triangles_in,
-                             sr.triangles_out, sr.max_deviation_deg));
+        mesh = &subdivide_step(*mesh, o.mesh, o.subdivide_deg, ctx, log, refined);
     }
     check_stop(ctx);
 
