@@ -37,7 +37,9 @@ if(RELIEF_BUILD_BENCH)
   # One benchmark executable; each method family adds its own *_bench.cpp here.
   file(GLOB _bench_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
   if(_bench_src)
-    add_executable(relief_bench ${_bench_src})
+    # The executable's memory policy (cli/huge_pages.cpp: transparent huge pages for large
+    # allocations) so the loading benchmarks see the page-fault costs `relief` itself sees.
+    add_executable(relief_bench ${_bench_src} ${PROJECT_SOURCE_DIR}/cli/huge_pages.cpp)
     target_link_libraries(relief_bench PRIVATE relief_benchlib relief_shade relief_bake relief_mesh relief_core
       benchmark::benchmark_main fmt::fmt TBB::tbb)
     relief_warnings(relief_bench)

@@ -10,6 +10,7 @@
 #include "mesh/mesh.h"
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace relief {
@@ -19,6 +20,13 @@ struct MeshLoadOptions {
     bool require_uvs = false;
     /// Give the mesh angle-weighted smooth normals where the file has none.
     bool compute_missing_normals = true;
+    /// Threads for parsing and checking: 0 = all cores, 1 = the calling thread only. The
+    /// result does not depend on it.
+    int nthreads = 0;
+    /// OBJ: bytes of text per parallel chunk (cut at the next line end); 0 = automatic
+    /// (one piece with one thread, else about four per thread, at least 4 MiB). The result
+    /// does not depend on it (tests cut every line into its own chunk).
+    std::size_t obj_chunk_bytes = 0;
 };
 
 struct MeshLoadReport {
@@ -38,12 +46,13 @@ struct MeshLoadReport {
 Mesh load_mesh(const std::string& path, const MeshLoadOptions& options = {},
                MeshLoadReport* report = nullptr);
 
-/// Parses OBJ text already in memory; `name` is used in messages.
-Mesh parse_obj(const std::string& text, const std::string& name, const MeshLoadOptions& options,
+/// Parses OBJ text already in memory; `name` is used in messages (and its file stem names
+/// the object of faces before any `o`).
+Mesh parse_obj(std::string_view text, const std::string& name, const MeshLoadOptions& options,
                MeshLoadReport* report);
 
 /// Parses PLY bytes already in memory; `name` is used in messages.
-Mesh parse_ply(const std::string& data, const std::string& name, const MeshLoadOptions& options,
+Mesh parse_ply(std::string_view data, const std::string& name, const MeshLoadOptions& options,
                MeshLoadReport* report);
 
 /// Writes a mesh as OBJ (positions, UVs, normals, per-corner indices), atomically.

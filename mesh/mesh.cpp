@@ -5,8 +5,53 @@
 #include "core/error.h"
 
 #include <cmath>
+#include <filesystem>
 
 namespace relief {
+
+const std::string& TriangleNames::name(std::size_t tri) const {
+    static const std::string kNone;
+    return names.empty() ? kNone : names[index(tri)];
+}
+
+std::vector<std::size_t> TriangleNames::counts(std::size_t triangle_count) const {
+    std::vector<std::size_t> c(names.size(), 0);
+    if (names.empty()) return c;
+    if (of_triangle.empty()) {
+        c[0] = triangle_count;
+    } else {
+        for (uint32_t i : of_triangle) ++c[i];
+    }
+    return c;
+}
+
+std::string mesh_stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+void keep_triangles(Mesh& mesh, const std::vector<uint8_t>& keep) {
+    const std::size_t n = mesh.triangles.size();
+    if (keep.size() != n) throw Error(mesh.name + ": keep_triangles: mask size differs from the triangle count",
+                                      ErrorKind::Internal);
+    std::size_t kept = 0;
+    for (std::size_t t = 0; t < n; ++t) {
+        if (!keep[t]) continue;
+        if (kept != t) {
+            mesh.triangles[kept] = mesh.triangles[t];
+            if (mesh.has_uvs()) mesh.uv_tris[kept] = mesh.uv_tris[t];
+            if (mesh.has_normals()) mesh.normal_tris[kept] = mesh.normal_tris[t];
+            if (mesh.has_tangents())
+                for (int k = 0; k < 3; ++k) mesh.tangents[3 * kept + k] = mesh.tangents[3 * t + k];
+            for (TriangleNames* names : {&mesh.objects, &mesh.groups, &mesh.materials})
+                if (!names->of_triangle.empty()) names->of_triangle[kept] = names->of_triangle[t];
+        }
+        ++kept;
+    }
+    mesh.triangles.resize(kept);
+    if (mesh.has_uvs()) mesh.uv_tris.resize(kept);
+    if (mesh.has_normals()) mesh.normal_tris.resize(kept);
+    if (mesh.has_tangents()) mesh.tangents.resize(3 * kept);
+    for (TriangleNames* names : {&mesh.objects, &mesh.groups, &mesh.materials})
+        if (!names->of_triangle.empty()) names->of_triangle.resize(kept);
+}
 
 void compute_smooth_normals(Mesh& mesh) {
     std::vector<DVec3> acc(mesh.positions.size(), DVec3(0.0));
@@ -55,6 +100,21 @@ void check_mesh_invariants(const Mesh& mesh) {
     for (std::size_t i = 0; i < mesh.positions.size(); ++i)
         if (!is_finite(mesh.positions[i]))
             throw Error(fmt::format("{}: vertex {} has a non-finite coordinate", n, i + 1));
+    if (mesh.has_tangents() && mesh.tangents.size() != 3 * mesh.triangles.size())
+        throw Error(n + ": stored tangents do not match the triangles (one per corner)", ErrorKind::Internal);
+    const std::pair<const TriangleNames*, const char*> tables[] = {
+        {&mesh.objects, "object"}, {&mesh.groups, "group"}, {&mesh.materials, "material"}};
+    for (const auto& [names, what] : tables) {
+        if (!names->of_triangle.empty() && names->of_triangle.size() != mesh.triangles.size())
+            throw Error(fmt::format("{}: the {} names do not match the triangles", n, what), ErrorKind::Internal);
+        if (names->names.empty() && !names->of_triangle.empty())
+            throw Error(fmt::format("{}: {} indices without a name table", n, what), ErrorKind::Internal);
+        for (std::size_t t = 0; t < names->of_triangle.size(); ++t)
+            if (names->of_triangle[t] >= names->names.size())
+                throw Error(fmt::format("{}: face {}: {} index {} out of range (have {})", n, t + 1, what,
+                                        names->of_triangle[t] + 1, names->names.size()),
+                            ErrorKind::Internal);
+    }
 }
 
 }  // namespace relief

@@ -4,8 +4,11 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "mesh/load.h"
 
+#include <algorithm>
+#include <atomic>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -65,7 +68,7 @@ std::string printable(std::string_view s, std::size_t max = 24) {
 // Reads values in file order from the body, ASCII or binary, with bounds checks.
 class BodyReader {
 public:
-    BodyReader(const std::string& path, const std::string& data, std::size_t pos, Format f, uint32_t line)
+    BodyReader(const std::string& path, std::string_view data, std::size_t pos, Format f, uint32_t line)
         : m_path(path), m_data(data), m_pos(pos), m_format(f), m_line(line) {}
 
     double read(PlyType t, const char* what) {
@@ -97,6 +100,8 @@ public:
             throw Error(fmt::format("{}: bad list length {} in {}", where(), c, what));
         return static_cast<long long>(c);
     }
+    std::size_t pos() const { return m_pos; }
+    void seek(std::size_t pos) { m_pos = pos; }
     std::string where() const {
         return m_format == Format::Ascii ? fmt::format("{}:{}", m_path, m_line)
                                          : fmt::format("{} (byte {})", m_path, m_pos);
@@ -125,15 +130,159 @@ private:
     }
 
     const std::string& m_path;
-    const std::string& m_data;
+    std::string_view m_data;
     std::size_t m_pos;
     Format m_format;
     uint32_t m_line;
 };
 
+// ---- binary fast paths --------------------------------------------------------------
+// Binary files with fixed-size records are converted in parallel straight from the file's
+// bytes (the common layouts: float vertex properties, faces as "list uchar int"). They give
+// exactly what the value-by-value reader gives, errors included; anything else (ASCII,
+// list or double vertex properties, faces that are not all triangles, other face
+// properties) takes the value-by-value path.
+
+template <class T>
+T load_as(const unsigned char* p, bool swap) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, p, sizeof(T));
+    if (swap)
+        for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
+}
+
+double load_value(const unsigned char* p, PlyType t, bool swap) {
+    switch (t) {
+        case PlyType::Int8: return load_as<int8_t>(p, false);
+        case PlyType::UInt8: return p[0];
+        case PlyType::Int16: return load_as<int16_t>(p, swap);
+        case PlyType::UInt16: return load_as<uint16_t>(p, swap);
+        case PlyType::Int32: return load_as<int32_t>(p, swap);
+        case PlyType::UInt32: return load_as<uint32_t>(p, swap);
+        case PlyType::Float32: return load_as<float>(p, swap);
+        case PlyType::Float64: return load_as<double>(p, swap);
+        default: return 0.0;
+    }
+}
+
+// One vertex field: its byte offset in the record and its type; -1 = not in the file.
+struct Field {
+    int offset = -1;
+    PlyType type = PlyType::Invalid;
+    float get(const unsigned char* rec, bool swap) const {
+        if (type == PlyType::Float32) return load_as<float>(rec + offset, swap);
+        return static_cast<float>(load_value(rec + offset, type, swap));
+    }
+};
+
+// Vertex records of fixed size with no double property (so no value can be out of float
+// range): positions (and normals, UVs) in parallel. Returns false when the layout does not
+// qualify. A non-finite position is reported for the first such vertex, as the value-by-value
+// reader does.
+bool fast_vertices(const std::string& path, std::string_view data, std::size_t pos, Format format, const Element& e,
+                   const int idx[8], Mesh& mesh, bool vertex_uv, bool vertex_normal, int nthreads) {
+    if (format == Format::Ascii) return false;
+    std::size_t stride = 0;
+    std::vector<int> offsets(e.props.size());
+    for (std::size_t k = 0; k < e.props.size(); ++k) {
+        const Property& p = e.props[k];
+        if (p.is_list || p.type == PlyType::Float64) return false;
+        offsets[k] = static_cast<int>(stride);
+        stride += static_cast<std::size_t>(type_size(p.type));
+    }
+    if (stride == 0 || e.count > (data.size() - pos) / stride) return false;  // the generic reader reports it
+    Field f[8];
+    for (int i = 0; i < 8; ++i)
+        if (idx[i] >= 0) f[i] = Field{offsets[idx[i]], e.props[idx[i]].type};
+    const bool swap = (format == Format::BinaryBE) != (std::endian::native == std::endian::big);
+    const auto* base = reinterpret_cast<const unsigned char*>(data.data()) + pos;
+    const std::size_t n = static_cast<std::size_t>(e.count);
+    std::vector<std::size_t> first_bad(static_cast<std::size_t>(std::max(1, thread_count(nthreads))) * 8, n);
+    const int64_t parts = static_cast<int64_t>(first_bad.size());
+    parallel_for(0, parts, 1, [&](int64_t pb, int64_t pe) {
+        for (int64_t part = pb; part < pe; ++part) {
+            const std::size_t b = n * part / parts, end = n * (part + 1) / parts;
+            for (std::size_t i = b; i < end; ++i) {
+                const unsigned char* rec = base + i * stride;
+                const Vec3 p(f[0].get(rec, swap), f[1].get(rec, swap), f[2].get(rec, swap));
+                if (!is_finite(p) && first_bad[part] == n) first_bad[part] = i;
+                mesh.positions[i] = p;
+                if (vertex_normal) mesh.normals[i] = Vec3(f[3].get(rec, swap), f[4].get(rec, swap), f[5].get(rec, swap));
+                if (vertex_uv) mesh.uvs[i] = Vec2(f[6].get(rec, swap), f[7].get(rec, swap));
+            }
+        }
+    }, nthreads);
+    const std::size_t bad = *std::min_element(first_bad.begin(), first_bad.end());
+    if (bad < n) throw Error(fmt::format("{}: vertex {} has a non-finite coordinate", path, bad + 1));
+    return true;
+}
+
+// A face element whose only property is the vertex list, every face a triangle: fixed
+// records (count, 3 indices) read in parallel. Returns false, having written nothing that
+// matters, when some face is not a triangle or the layout does not qualify; an index out
+// of range is reported for the first such face with the byte position the value-by-value
+// reader would name.
+bool fast_triangles(const std::string& path, std::string_view data, std::size_t pos, Format format, const Element& e,
+                    std::size_t nvertices, Mesh& mesh, MeshLoadReport& report, int nthreads) {
+    if (format == Format::Ascii || e.props.size() != 1 || !e.props[0].is_list) return false;
+    const Property& p = e.props[0];
+    if (p.type == PlyType::Float32 || p.type == PlyType::Float64) return false;
+    const std::size_t cs = static_cast<std::size_t>(type_size(p.count_type)), is = static_cast<std::size_t>(type_size(p.type));
+    const std::size_t stride = cs + 3 * is;
+    if (e.count > (data.size() - pos) / stride) return false;
+    const bool swap = (format == Format::BinaryBE) != (std::endian::native == std::endian::big);
+    const auto* base = reinterpret_cast<const unsigned char*>(data.data()) + pos;
+    const std::size_t n = static_cast<std::size_t>(e.count);
+    mesh.triangles.resize(n);
+    std::atomic<bool> not_triangles{false};
+    // First face with an index out of range, and which corner.
+    std::vector<std::pair<std::size_t, int>> first_bad(static_cast<std::size_t>(std::max(1, thread_count(nthreads))) * 8,
+                                                       {n, 0});
+    const int64_t parts = static_cast<int64_t>(first_bad.size());
+    parallel_for(0, parts, 1, [&](int64_t pb, int64_t pe) {
+        for (int64_t part = pb; part < pe && !not_triangles.load(std::memory_order_relaxed); ++part) {
+            const std::size_t b = n * part / parts, end = n * (part + 1) / parts;
+            for (std::size_t i = b; i < end; ++i) {
+                const unsigned char* rec = base + i * stride;
+                if (load_value(rec, p.count_type, swap) != 3.0) {
+                    not_triangles = true;
+                    break;
+                }
+                Tri& t = mesh.triangles[i];
+                for (int k = 0; k < 3; ++k) {
+                    const double v = load_value(rec + cs + k * is, p.type, swap);
+                    if (!(v >= 0) || v >= static_cast<double>(nvertices)) {
+                        if (first_bad[part].first == n) first_bad[part] = {i, k};
+                        t[k] = 0;
+                    } else {
+                        t[k] = static_cast<uint32_t>(v);
+                    }
+                }
+            }
+        }
+    }, nthreads);
+    if (not_triangles) {
+        mesh.triangles.clear();
+        return false;
+    }
+    const auto bad = *std::min_element(first_bad.begin(), first_bad.end());
+    if (bad.first < n) {
+        const unsigned char* rec = base + bad.first * stride;
+        const double v = load_value(rec + cs + bad.second * is, p.type, swap);
+        const std::size_t after = pos + bad.first * stride + cs + (bad.second + 1) * is;
+        throw Error(fmt::format("{} (byte {}): face {}: vertex index {} out of range (file has {} vertices)", path,
+                                after, bad.first + 1, v, nvertices));
+    }
+    report.faces_in_file += n;
+    return true;
+}
+
 }  // namespace
 
-Mesh load_ply(const std::string& path, const std::string& data, const MeshLoadOptions& options,
+Mesh load_ply(const std::string& path, std::string_view data, const MeshLoadOptions& options,
               MeshLoadReport& report) {
     // ---- header ----
     if (data.rfind("ply", 0) != 0 || data.size() < 4 || (data[3] != '\n' && data[3] != '\r'))
@@ -147,7 +296,7 @@ Mesh load_ply(const std::string& path, const std::string& data, const MeshLoadOp
     while (pos < data.size() && pos < (1u << 20)) {
         std::size_t eol = data.find('\n', pos);
         if (eol == std::string::npos) eol = data.size();
-        std::string l = data.substr(pos, eol - pos);
+        std::string l(data.substr(pos, eol - pos));
         if (!l.empty() && l.back() == '\r') l.pop_back();
         pos = eol + 1;
         ++line;
@@ -243,6 +392,13 @@ Mesh load_ply(const std::string& path, const std::string& data, const MeshLoadOp
             mesh.positions.resize(e.count);
             if (vertex_uv) mesh.uvs.resize(e.count);
             if (vertex_normal) mesh.normals.resize(e.count);
+            const int idx[8] = {ix, iy, iz, inx, iny, inz, iu, iv};
+            if (fast_vertices(path, data, in.pos(), format, e, idx, mesh, vertex_uv, vertex_normal, options.nthreads)) {
+                std::size_t stride = 0;
+                for (const Property& p : e.props) stride += static_cast<std::size_t>(type_size(p.type));
+                in.seek(in.pos() + stride * e.count);
+                continue;
+            }
             std::vector<double> vals(e.props.size(), 0.0);
             for (uint64_t i = 0; i < e.count; ++i) {
                 for (std::size_t k = 0; k < e.props.size(); ++k) {
@@ -273,6 +429,11 @@ Mesh load_ply(const std::string& path, const std::string& data, const MeshLoadOp
             }
             if (iidx < 0) throw Error(path + ": face element has no vertex_indices list");
             face_uv = itex >= 0 && !vertex_uv;
+            if (!face_uv && mesh.triangles.empty() &&
+                fast_triangles(path, data, in.pos(), format, e, nvertices, mesh, report, options.nthreads)) {
+                in.seek(in.pos() + (type_size(e.props[0].count_type) + 3 * type_size(e.props[0].type)) * e.count);
+                continue;
+            }
             std::vector<uint32_t> fv;
             std::vector<Vec2> ft;
             mesh.triangles.reserve(e.count);
@@ -334,16 +495,23 @@ Mesh load_ply(const std::string& path, const std::string& data, const MeshLoadOp
         }
     }
     if (mesh.triangles.empty()) throw Error(path + ": no faces");
-    for (const Vec2& t : mesh.uvs)
-        if (!is_finite(t)) throw Error(path + ": a texture coordinate is not finite");
+    std::atomic<bool> bad_uv{false}, bad_normal{false};
+    parallel_for(0, static_cast<int64_t>(mesh.uvs.size()), 1 << 16, [&](int64_t b, int64_t e) {
+        for (int64_t i = b; i < e; ++i)
+            if (!is_finite(mesh.uvs[i])) bad_uv = true;
+    }, options.nthreads);
+    if (bad_uv) throw Error(path + ": a texture coordinate is not finite");
     if (vertex_uv) mesh.uv_tris = mesh.triangles;
     if (vertex_normal) {
-        bool ok = true;
-        for (Vec3& n : mesh.normals) {
-            const float len = glm::length(n);
-            if (!(len > 0.0f) || !std::isfinite(len)) { ok = false; break; }
-            n /= len;
-        }
+        parallel_for(0, static_cast<int64_t>(mesh.normals.size()), 1 << 16, [&](int64_t b, int64_t e) {
+            for (int64_t i = b; i < e; ++i) {
+                Vec3& n = mesh.normals[i];
+                const float len = glm::length(n);
+                if (!(len > 0.0f) || !std::isfinite(len)) bad_normal = true;
+                else n /= len;
+            }
+        }, options.nthreads);
+        const bool ok = !bad_normal;
         if (ok) {
             mesh.normal_tris = mesh.triangles;
         } else {
