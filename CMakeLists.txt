@@ -40,7 +40,10 @@ target_compile_definitions(relief_core PRIVATE RELIEF_VERSION="${PROJECT_VERSION
 target_compile_definitions(relief_core PUBLIC GLM_FORCE_XYZW_ONLY GLM_FORCE_CTOR_INIT)
 
 relief_stage(relief_mesh mesh)
-target_link_libraries(relief_mesh PUBLIC relief_core PRIVATE OpenMeshCore TBB::tbb fmt::fmt)
+target_link_libraries(relief_mesh PUBLIC relief_core PRIVATE OpenMeshCore TBB::tbb fmt::fmt nlohmann_json::nlohmann_json)
+target_include_directories(relief_mesh SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIR})
+# TinyGLTF's implementation (mesh/tinygltf_impl.cpp) is third-party code: no warning flags.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/mesh/tinygltf_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")
 
 relief_stage(relief_bake bake)
 target_link_libraries(relief_bake PUBLIC relief_mesh

@@ -32,6 +32,21 @@ nlohmann::json to_json(const std::string& path, const MeshLoadReport& rep, const
         j["uv_mirrored_triangles"] = info.uv_mirrored;
         j["uv_seam_edges"] = info.uv_seam_edges;
     }
+    auto names = [](const std::vector<MeshInfo::NameCount>& v) {
+        nlohmann::json a = nlohmann::json::array();
+        for (const auto& n : v) a.push_back({{"name", n.name}, {"triangles", n.triangles}});
+        return a;
+    };
+    j["objects"] = names(info.objects);
+    j["groups"] = names(info.groups);
+    j["materials"] = names(info.materials);
+    j["stored_tangents"] = info.has_tangents;
+    if (info.has_uvs) {
+        nlohmann::json tiles = nlohmann::json::array();
+        for (const auto& t : info.udim_tiles)
+            tiles.push_back({{"tile", t.number}, {"triangles", t.triangles}, {"coverage", t.coverage}, {"overlap", t.overlap}});
+        j["udim_tiles"] = tiles;
+    }
     j["boundary_edges"] = info.boundary_edges;
     j["nonmanifold_edges"] = info.nonmanifold_edges;
     j["problems"] = info.problems;
@@ -55,6 +70,23 @@ void print_text(const std::string& path, const MeshLoadReport& rep, const MeshIn
     } else {
         s += "  uvs          none\n";
     }
+    if (info.has_tangents) s += "  tangents     stored in the file (used as the bake's tangent frame)\n";
+    for (const auto& t : info.udim_tiles)
+        s += fmt::format("  udim tile    {} ({}): {} triangles, coverage {:.2f}%, overlap {:.2f}%\n", t.number,
+                         fmt::format("u{}_v{}", (t.number - 1001) % 10 + 1, (t.number - 1001) / 10 + 1), t.triangles,
+                         100 * t.coverage, 100 * t.overlap);
+    // Names (a few of each; --json lists them all).
+    auto names = [&s](const char* label, const std::vector<MeshInfo::NameCount>& v) {
+        constexpr std::size_t kShown = 12;
+        std::string line;
+        for (std::size_t i = 0; i < v.size() && i < kShown; ++i)
+            line += fmt::format("{}{} ({})", i ? ", " : "", v[i].name.empty() ? "(none)" : v[i].name, v[i].triangles);
+        if (v.size() > kShown) line += fmt::format(", ... ({} in all)", v.size());
+        s += fmt::format("  {:<12} {}\n", label, line);
+    };
+    names("objects", info.objects);
+    names("groups", info.groups);
+    names("materials", info.materials);
     s += fmt::format("  edges        {} boundary, {} non-manifold\n", info.boundary_edges, info.nonmanifold_edges);
     if (rep.degenerate_dropped) s += fmt::format("  dropped      {} degenerate triangles\n", rep.degenerate_dropped);
     for (const auto& p : info.problems) s += "  problem      " + p + "\n";
@@ -88,7 +120,7 @@ namespace {
 Action setup_info(CLI::App& app, const GlobalOptions& g) {
     auto o = std::make_shared<InfoOptions>();
     auto* cmd = app.add_subcommand("info", "Describe meshes: counts, bounds, UV coverage and overlap, problems");
-    cmd->add_option("meshes", o->meshes, "Mesh files (.obj, .ply, .off, .stl)")->required();
+    cmd->add_option("meshes", o->meshes, "Mesh files (.obj, .ply, .gltf, .glb, .off, .stl)")->required();
     cmd->add_flag("--json", o->json, "Print JSON instead of text");
     cmd->add_option("--uv-resolution", o->uv_resolution, "Grid for UV coverage and overlap")
         ->check(CLI::Range(16, 8192));

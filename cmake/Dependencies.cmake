@@ -22,3 +22,12 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 # Trap D: OIIO bundles fmt with exceptions off; every file includes <fmt/format.h> first.
 find_package(fmt CONFIG REQUIRED)
+# TinyGLTF 2.7 (libtinygltf-dev): only its header. Debian also ships it compiled as
+# libtinygltf.so (with stb_image and file access built in); relief compiles the
+# implementation itself in mesh/tinygltf_impl.cpp without image decoding and with its own
+# file access, so it uses the header and must not link the library (two copies of the
+# implementation).
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h)
+if(NOT TINYGLTF_INCLUDE_DIR)
+  message(FATAL_ERROR "tiny_gltf.h not found: install libtinygltf-dev (scripts/install-deps.sh)")
+endif()

@@ -26,6 +26,23 @@ struct MeshInfo {
     std::size_t nonmanifold_edges = 0; ///< edges used by more than two triangles
     std::size_t uv_seam_edges = 0;     ///< interior edges whose two sides carry different UVs
     std::size_t isolated_vertices = 0;
+    /// Names with their triangle counts, in the mesh's table order.
+    struct NameCount {
+        std::string name;
+        std::size_t triangles = 0;
+    };
+    std::vector<NameCount> objects, groups, materials;
+    bool has_tangents = false;          ///< the file stores tangent frames (glTF TANGENT)
+    /// UDIM tiles (mesh/udim.h) when the UVs leave [0,1]^2 or tile 1001 only: per tile its
+    /// triangles, the fraction of the tile covered and of covered texels covered twice
+    /// (same grid as uv_coverage).
+    struct Tile {
+        int number = 0;
+        std::size_t triangles = 0;
+        double coverage = 0.0, overlap = 0.0;
+    };
+    std::vector<Tile> udim_tiles;
+    std::string udim_problem;           ///< why the UVs are not a UDIM layout ("" if they are)
     std::vector<std::string> problems; ///< human-readable, one per kind of problem found
 };
 

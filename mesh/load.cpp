@@ -160,6 +160,14 @@ Mesh load_mesh(const std::string& path, const MeshLoadOptions& options, MeshLoad
     if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
     if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory, not a mesh");
     const std::string ext = lower_extension(path);
+    const bool gltf = ext == ".gltf" || ext == ".glb";
+    if (!gltf && !options.gltf_node.empty())
+        throw Error(path + ": a node can only be chosen in a glTF file (.gltf, .glb)", ErrorKind::Usage);
+    if (!gltf && options.uv_set != 0)
+        throw Error(fmt::format("{}: UV set {} asked for, but only glTF files have more than one (set 0)", path,
+                                options.uv_set), ErrorKind::Usage);
+    if (options.uv_set < 0 || options.uv_set > 31)
+        throw Error(fmt::format("UV set {} is outside 0..31", options.uv_set), ErrorKind::Usage);
     Mesh mesh;
     if (ext == ".obj") {
         const MappedFile text(path);
@@ -169,10 +177,14 @@ Mesh load_mesh(const std::string& path, const MeshLoadOptions& options, MeshLoad
         const MappedFile data(path);
         if (data.size() == 0) throw Error(path + ": file is empty");
         mesh = load_ply(path, data.bytes(), options, rep);
+    } else if (ext == ".gltf" || ext == ".glb") {
+        const MappedFile data(path);
+        if (data.size() == 0) throw Error(path + ": file is empty");
+        mesh = parse_gltf(data.bytes(), path, options, &rep);
     } else if (ext == ".off" || ext == ".stl") {
         mesh = load_with_openmesh(path, ext.substr(1), options, rep);
     } else {
-        throw Error(path + ": unknown mesh format '" + ext + "' (relief reads .obj, .ply, .off, .stl)");
+        throw Error(path + ": unknown mesh format '" + ext + "' (relief reads .obj, .ply, .gltf, .glb, .off, .stl)");
     }
     if (options.require_uvs && !mesh.has_uvs())
         throw Error(path + ": mesh has no texture coordinates (UVs are required)");

@@ -1,5 +1,6 @@
 #pragma once
-// Loading meshes from OBJ, PLY, OFF and STL into relief::Mesh, with validation.
+// Loading meshes from OBJ, PLY, glTF 2.0 (.gltf, .glb), OFF and STL into relief::Mesh, with
+// validation.
 //
 // OBJ and PLY are parsed by relief itself: line-numbered (or face-numbered) errors,
 // per-corner UVs and normals kept, polygons fan-triangulated with their corners' own UVs,
@@ -27,10 +28,15 @@ struct MeshLoadOptions {
     /// (one piece with one thread, else about four per thread, at least 4 MiB). The result
     /// does not depend on it (tests cut every line into its own chunk).
     std::size_t obj_chunk_bytes = 0;
+    /// glTF: load only the nodes with this name and their descendants (all instances of the
+    /// default scene when empty). A usage error for other formats.
+    std::string gltf_node = {};
+    /// glTF: which TEXCOORD_n set is the mesh's UVs. Other formats have one set (0).
+    int uv_set = 0;
 };
 
 struct MeshLoadReport {
-    std::string format;                 ///< "obj", "ply", "off" or "stl"
+    std::string format;                 ///< "obj", "ply", "gltf", "glb", "off" or "stl"
     std::size_t faces_in_file = 0;      ///< polygons read, before triangulation
     std::size_t polygons_triangulated = 0;
     std::size_t degenerate_dropped = 0; ///< zero-area triangles removed
@@ -50,6 +56,11 @@ Mesh load_mesh(const std::string& path, const MeshLoadOptions& options = {},
 /// the object of faces before any `o`).
 Mesh parse_obj(std::string_view text, const std::string& name, const MeshLoadOptions& options,
                MeshLoadReport* report);
+
+/// Parses glTF 2.0 JSON or GLB bytes already in memory; `name` is used in messages, and its
+/// folder is where external buffers are looked for (mesh/gltf_reader.cpp says what is read).
+Mesh parse_gltf(std::string_view bytes, const std::string& name, const MeshLoadOptions& options,
+                MeshLoadReport* report);
 
 /// Parses PLY bytes already in memory; `name` is used in messages.
 Mesh parse_ply(std::string_view data, const std::string& name, const MeshLoadOptions& options,

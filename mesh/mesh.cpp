@@ -25,6 +25,52 @@ std::vector<std::size_t> TriangleNames::counts(std::size_t triangle_count) const
     return c;
 }
 
+Mesh subset_mesh(const Mesh& mesh, const std::vector<uint32_t>& triangles) {
+    Mesh out;
+    out.name = mesh.name;
+    auto remap = [](const std::vector<Tri>& tris, std::size_t count, const std::vector<uint32_t>& list,
+                    std::vector<Tri>& out_tris, std::vector<uint32_t>& order) {
+        std::vector<uint32_t> to(count, UINT32_MAX);
+        out_tris.resize(list.size());
+        for (std::size_t i = 0; i < list.size(); ++i)
+            for (int k = 0; k < 3; ++k) {
+                const uint32_t v = tris[list[i]][k];
+                if (to[v] == UINT32_MAX) {
+                    to[v] = static_cast<uint32_t>(order.size());
+                    order.push_back(v);
+                }
+                out_tris[i][k] = to[v];
+            }
+    };
+    for (uint32_t t : triangles)
+        if (t >= mesh.triangles.size())
+            throw Error(fmt::format("{}: subset_mesh: triangle {} out of range", mesh.name, t + 1), ErrorKind::Internal);
+    std::vector<uint32_t> order;
+    remap(mesh.triangles, mesh.positions.size(), triangles, out.triangles, order);
+    for (uint32_t v : order) out.positions.push_back(mesh.positions[v]);
+    if (mesh.has_uvs()) {
+        order.clear();
+        remap(mesh.uv_tris, mesh.uvs.size(), triangles, out.uv_tris, order);
+        for (uint32_t v : order) out.uvs.push_back(mesh.uvs[v]);
+    }
+    if (mesh.has_normals()) {
+        order.clear();
+        remap(mesh.normal_tris, mesh.normals.size(), triangles, out.normal_tris, order);
+        for (uint32_t v : order) out.normals.push_back(mesh.normals[v]);
+    }
+    if (mesh.has_tangents())
+        for (uint32_t t : triangles)
+            for (int k = 0; k < 3; ++k) out.tangents.push_back(mesh.tangents[3 * std::size_t(t) + k]);
+    const TriangleNames* from[3] = {&mesh.objects, &mesh.groups, &mesh.materials};
+    TriangleNames* to[3] = {&out.objects, &out.groups, &out.materials};
+    for (int i = 0; i < 3; ++i) {
+        to[i]->names = from[i]->names;
+        if (!from[i]->of_triangle.empty())
+            for (uint32_t t : triangles) to[i]->of_triangle.push_back(from[i]->of_triangle[t]);
+    }
+    return out;
+}
+
 std::string mesh_stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
 void keep_triangles(Mesh& mesh, const std::vector<uint8_t>& keep) {

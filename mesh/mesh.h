@@ -93,6 +93,12 @@ void check_mesh_invariants(const Mesh& mesh);
 /// their names.
 void keep_triangles(Mesh& mesh, const std::vector<uint8_t>& keep);
 
+/// A new mesh of the listed triangles of `mesh`, in that order, with only the vertices,
+/// UVs and normals they use (renumbered in order of first use, so two meshes of the same
+/// topology give subsets of the same topology), their stored tangents and their names
+/// (all name tables kept whole).
+Mesh subset_mesh(const Mesh& mesh, const std::vector<uint32_t>& triangles);
+
 /// The file name without folders and extension ("out/hero_high.obj" -> "hero_high"): the
 /// object name of a format that has no objects.
 std::string mesh_stem(const std::string& path);

@@ -1,9 +1,10 @@
 find_package(GTest CONFIG REQUIRED)
 file(GLOB _test_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # tests/support: helpers the test files share (not globbed: only *_test.cpp hold suites).
-add_executable(relief_tests ${_test_src} ${CMAKE_CURRENT_SOURCE_DIR}/support/run_command.cpp)
+add_executable(relief_tests ${_test_src} ${CMAKE_CURRENT_SOURCE_DIR}/support/run_command.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/support/gltf_writer.cpp)
 target_link_libraries(relief_tests PRIVATE relief_shade relief_bake relief_mesh relief_core
-  GTest::gtest_main fmt::fmt TBB::tbb)
+  GTest::gtest_main fmt::fmt TBB::tbb nlohmann_json::nlohmann_json)
 target_compile_definitions(relief_tests PRIVATE
   RELIEF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   RELIEF_BINARY="$<TARGET_FILE:relief>")
