@@ -76,6 +76,26 @@ void reject_backfaces(const RTCFilterFunctionNArguments* args) {
     }
 }
 
+// The intersect context with the labels of matching by name: Embree hands the filter the
+// context pointer it was given, so the labels travel in a struct that begins with it. Ray
+// ids are the rays' indices in the intersect() call.
+struct LabelledContext {
+    RTCIntersectContext ctx;
+    const RayLabels* labels;
+    bool cull_backfaces;
+};
+
+void filter_labelled(const RTCFilterFunctionNArguments* args) {
+    const auto* lc = reinterpret_cast<const LabelledContext*>(args->context);
+    if (lc->cull_backfaces) reject_backfaces(args);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const unsigned ray = RTCRayN_id(args->ray, args->N, i);
+        const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+        if (lc->labels->triangle_label[prim] != lc->labels->ray_label[ray]) args->valid[i] = 0;
+    }
+}
+
 // Embree asks for flush-to-zero / denormals-are-zero on every tracing thread; set it for
 // the duration of one intersect() call and restore the caller's mode afterwards.
 class ScopedFtz {
@@ -92,7 +112,7 @@ private:
     unsigned m_saved;
 };
 
-inline void to_rtc(const SceneRay& r, RTCRayHit& rh) {
+inline void to_rtc(const SceneRay& r, RTCRayHit& rh, unsigned id = 0) {
     rh.ray.org_x = r.org.x;
     rh.ray.org_y = r.org.y;
     rh.ray.org_z = r.org.z;
@@ -103,7 +123,7 @@ inline void to_rtc(const SceneRay& r, RTCRayHit& rh) {
     rh.ray.time = 0.0f;
     rh.ray.tfar = r.tfar;
     rh.ray.mask = 0xffffffffu;
-    rh.ray.id = 0;
+    rh.ray.id = id;
     rh.ray.flags = 0;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
@@ -203,20 +223,26 @@ bool EmbreeScene::native_packet16() const { return m_impl->packet16; }
 void EmbreeScene::check_errors(const char* what) const { m_impl->check(what); }
 
 void EmbreeScene::intersect(std::span<const SceneRay> rays, std::span<SceneHit> hits, RayMode mode,
-                            bool cull_backfaces) const {
+                            bool cull_backfaces, const RayLabels* labels) const {
     if (rays.size() != hits.size())
         throw Error("EmbreeScene::intersect: rays and hits differ in size", ErrorKind::Internal);
+    if (labels && (labels->ray_label.size() != rays.size() || !labels->triangle_label))
+        throw Error("EmbreeScene::intersect: one label per ray and per triangle needed", ErrorKind::Internal);
     const Impl& s = *m_impl;
     ScopedFtz ftz;
-    RTCIntersectContext ctx;
+    LabelledContext lctx;
+    RTCIntersectContext& ctx = lctx.ctx;
     rtcInitIntersectContext(&ctx);
-    if (cull_backfaces) ctx.filter = reject_backfaces;
+    lctx.labels = labels;
+    lctx.cull_backfaces = cull_backfaces;
+    if (labels) ctx.filter = filter_labelled;
+    else if (cull_backfaces) ctx.filter = reject_backfaces;
     const std::size_t n = rays.size();
 
     if (mode == RayMode::Single) {
         RTCRayHit rh;
         for (std::size_t i = 0; i < n; ++i) {
-            to_rtc(rays[i], rh);
+            to_rtc(rays[i], rh, static_cast<unsigned>(i));
             rtcIntersect1(s.scene, &ctx, &rh);
             hits[i] = from_rtc(rh);
         }
@@ -227,7 +253,7 @@ void EmbreeScene::intersect(std::span<const SceneRay> rays, std::span<SceneHit> 
         std::array<RTCRayHit, kChunk> buf;
         for (std::size_t b = 0; b < n; b += kChunk) {
             const std::size_t m = std::min(kChunk, n - b);
-            for (std::size_t i = 0; i < m; ++i) to_rtc(rays[b + i], buf[i]);
+            for (std::size_t i = 0; i < m; ++i) to_rtc(rays[b + i], buf[i], static_cast<unsigned>(b + i));
             rtcIntersect1M(s.scene, &ctx, buf.data(), static_cast<unsigned>(m), sizeof(RTCRayHit));
             for (std::size_t i = 0; i < m; ++i) hits[b + i] = from_rtc(buf[i]);
         }
@@ -254,7 +280,7 @@ void EmbreeScene::intersect(std::span<const SceneRay> rays, std::span<SceneHit> 
                 pk.ray.time[i] = 0.0f;
                 pk.ray.tfar[i] = r.tfar;
                 pk.ray.mask[i] = 0xffffffffu;
-                pk.ray.id[i] = static_cast<unsigned>(i);
+                pk.ray.id[i] = static_cast<unsigned>(b + (i < m ? i : 0));
                 pk.ray.flags[i] = 0;
                 pk.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
             }

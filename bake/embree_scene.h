@@ -53,6 +53,14 @@ struct SceneHit {
     bool hit() const { return prim != kNoHit; }
 };
 
+/// Restricts which triangles each ray may hit: ray i hits only triangles t with
+/// triangle_label[t] == ray_label[i] (the parts of matching by name, mesh/match_names.h).
+/// Both arrays outlive the intersect() call; ray_label has one entry per ray of the call.
+struct RayLabels {
+    const uint32_t* triangle_label = nullptr;  ///< one per scene triangle
+    std::span<const uint32_t> ray_label;
+};
+
 struct SceneOptions {
     BvhQuality quality = BvhQuality::Medium;
     /// RTC_SCENE_FLAG_ROBUST: watertight traversal and intersection (no ray slips through a
@@ -77,8 +85,9 @@ public:
     /// Closest hit of each ray (hits.size() must equal rays.size()). Thread-safe: any
     /// number of threads may call it at once. `cull_backfaces` ignores triangles whose
     /// counter-clockwise face normal points along the ray (dot(n, dir) > 0).
+    /// `labels`, when given, restricts each ray to the triangles of its label.
     void intersect(std::span<const SceneRay> rays, std::span<SceneHit> hits, RayMode mode = RayMode::Packet16,
-                   bool cull_backfaces = false) const;
+                   bool cull_backfaces = false, const RayLabels* labels = nullptr) const;
 
     /// Throws relief::Error if Embree reported an error since the last call (errors inside
     /// intersect() cannot throw through Embree; they are recorded and surfaced here).

@@ -4,9 +4,11 @@
 
 #include "bake/padding.h"
 #include "bake/pn_patch.h"
+#include "bake/smooth_triangles.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/raster.h"
+#include "mesh/match_names.h"
 #include "mesh/tangent_frames.h"
 
 #include <algorithm>
@@ -23,6 +25,7 @@ std::string_view to_string(HitRefinement r) {
         case HitRefinement::Flat: return "flat";
         case HitRefinement::PN: return "pn";
         case HitRefinement::PNQuadratic: return "pn-quadratic";
+        case HitRefinement::Auto: return "auto";
     }
     return "?";
 }
@@ -32,7 +35,7 @@ std::optional<HitRefinement> parse_hit_refinement(std::string_view s) {
     return std::nullopt;
 }
 std::vector<HitRefinement> all_hit_refinements() {
-    return {HitRefinement::Flat, HitRefinement::PN, HitRefinement::PNQuadratic};
+    return {HitRefinement::Flat, HitRefinement::PN, HitRefinement::PNQuadratic, HitRefinement::Auto};
 }
 
 RayDistances default_ray_distances(const Mesh& low, const Mesh& high) {
@@ -154,9 +157,11 @@ struct SampleRef {
 
 struct TileCounters {
     int64_t covered = 0, missed = 0, samples = 0, rays = 0, misses = 0, backface = 0, overlap = 0, fallbacks = 0;
+    int64_t wrong_part = 0, unmatched = 0;
     void add(const TileCounters& o) {
         covered += o.covered; missed += o.missed; samples += o.samples; rays += o.rays;
         misses += o.misses; backface += o.backface; overlap += o.overlap; fallbacks += o.fallbacks;
+        wrong_part += o.wrong_part; unmatched += o.unmatched;
     }
 };
 
@@ -187,7 +192,7 @@ UvLayout prepare_uv_layout(const Mesh& low, const Mesh* cage, const BakeSettings
 
     // ---- per-triangle preparation --------------------------------------------------
     std::vector<Tangent> tangents;
-    if (mikktspace) tangents = compute_mikktspace_tangents(low);
+    if (mikktspace) tangents = mesh_tangents(low);
     const std::size_t nt = low.triangles.size();
     L.tris.resize(nt);
     std::vector<LowTri>& tris = L.tris;
@@ -319,6 +324,8 @@ BakeStats bake_stats(const TileCounters& total, int W, int H, std::chrono::stead
     st.backface_hits = total.backface;
     st.overlap_samples = total.overlap;
     st.refine_fallbacks = total.fallbacks;
+    st.wrong_part_hits = total.wrong_part;
+    st.unmatched_samples = total.unmatched;
     st.seconds_rays = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     if (st.texels_covered == 0)
         throw Error(fmt::format("{}: no texel of the {}x{} map is covered by the low poly's UVs (are they outside "
@@ -437,6 +444,27 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
         res.texel_ray.assign(std::size_t(W) * H, SceneRay{});
     }
 
+    // ---- parts by name (mesh/match_names.h): labels for matching, or for counting hits on
+    // parts of another name. Only built when the high poly has several parts or matching is on.
+    const bool part_labels = s.match_by_name || part_names(high).names.size() > 1;
+    PartMatch parts;
+    if (part_labels) {
+        parts = match_parts(low, high);
+        if (s.match_by_name) {
+            res.unmatched_low_parts = parts.unmatched_low;
+            bool any = false;
+            for (uint32_t k : parts.low_key) any |= parts.key_in_high[k] != 0;
+            if (!any)
+                throw Error(fmt::format("{}: matching by name: no low-poly part matches a high-poly part of {} (names "
+                                        "are matched up to '_low' and '_high', case-sensitive; docs/bake.md)",
+                                        low.name, high.name));
+        }
+    }
+
+    // auto: which high-poly triangles get the PN patch.
+    std::vector<uint8_t> smooth;
+    if (s.refinement == HitRefinement::Auto) smooth = smooth_triangles(high, s.auto_rule, s.nthreads);
+
     // High-poly access for shading.
     const auto high_p = [&](uint32_t prim, int k) { return DVec3(high.position(prim, k)); };
     const auto high_n = [&](uint32_t prim, int k) { return DVec3(high.normal(prim, k)); };
@@ -455,11 +483,13 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
         std::vector<uint32_t> recast_idx;
         std::vector<SceneRay> recast_rays;
         std::vector<SceneHit> recast_hits;
+        std::vector<uint32_t> ray_labels, recast_labels;  // matching by name: each ray's part key
         struct Acc { DVec3 tan{0}, obj{0}; double dist = 0; int hits = 0, owned = 0; };
         struct HighTri {
             uint32_t prim = kNoHit;
             std::array<DVec3, 3> p{}, n{};
             PNPatch patch{};
+            HitRefinement refinement = HitRefinement::Flat;  // the evaluation this triangle gets
         };
         constexpr int kHighCache = 8;
         std::array<HighTri, kHighCache> cache{};
@@ -473,6 +503,7 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
             // Gather covered samples, texel by texel (consecutive rays share a texel: coherent packets).
             samples.clear();
             rays.clear();
+            ray_labels.clear();
             for (auto& a : acc) a = Acc{};
             for (int yl = 0; yl < th; ++yl)
                 for (int xl = 0; xl < tw; ++xl)
@@ -509,26 +540,31 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
                             ray.tfar = static_cast<float>(sr.l0 + back);
                             samples.push_back(sr);
                             rays.push_back(ray);
+                            if (s.match_by_name) ray_labels.push_back(parts.low_key[t]);
                             ++acc[sr.texel].owned;
                         }
             hits.resize(rays.size());
-            scene.intersect(rays, hits, s.ray_mode, false);
+            const RayLabels labels{parts.high_key.data(), ray_labels};
+            scene.intersect(rays, hits, s.ray_mode, false, s.match_by_name ? &labels : nullptr);
             cnt.samples += static_cast<int64_t>(rays.size());
             cnt.rays += static_cast<int64_t>(rays.size());
 
             // Back faces first along the segment: look again for a front face.
             recast_idx.clear();
             recast_rays.clear();
+            recast_labels.clear();
             for (std::size_t k = 0; k < hits.size(); ++k) {
                 if (!hits[k].hit()) continue;
                 if (glm::dot(hits[k].ng, rays[k].dir) > 0.0f) {
                     recast_idx.push_back(static_cast<uint32_t>(k));
                     recast_rays.push_back(rays[k]);
+                    if (s.match_by_name) recast_labels.push_back(ray_labels[k]);
                 }
             }
             if (!recast_rays.empty()) {
                 recast_hits.resize(recast_rays.size());
-                scene.intersect(recast_rays, recast_hits, RayMode::Single, true);
+                const RayLabels rl{parts.high_key.data(), recast_labels};
+                scene.intersect(recast_rays, recast_hits, RayMode::Single, true, s.match_by_name ? &rl : nullptr);
                 cnt.rays += static_cast<int64_t>(recast_rays.size());
                 for (std::size_t k = 0; k < recast_idx.size(); ++k) {
                     if (recast_hits[k].hit()) hits[recast_idx[k]] = recast_hits[k];
@@ -542,6 +578,11 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
             for (std::size_t k = 0; k < samples.size(); ++k) {
                 const SampleRef& sr = samples[k];
                 const SceneHit& h = hits[k];
+                if (part_labels) {
+                    const uint32_t key = parts.low_key[sr.tri];
+                    if (!parts.key_in_high[key]) cnt.unmatched += s.match_by_name;
+                    else if (h.hit() && parts.high_key[h.prim] != key) ++cnt.wrong_part;
+                }
                 if (!h.hit()) { ++cnt.misses; continue; }
                 const uint32_t prim = h.prim;
                 int slot = 0;
@@ -553,8 +594,12 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
                     c.prim = prim;
                     c.p = {high_p(prim, 0), high_p(prim, 1), high_p(prim, 2)};
                     c.n = {high_n(prim, 0), high_n(prim, 1), high_n(prim, 2)};
-                    if (s.refinement != HitRefinement::Flat) c.patch = PNPatch::make(c.p, c.n);
+                    c.refinement = s.refinement != HitRefinement::Auto ? s.refinement
+                                   : smooth[prim]                      ? HitRefinement::PN
+                                                                       : HitRefinement::Flat;
+                    if (c.refinement != HitRefinement::Flat) c.patch = PNPatch::make(c.p, c.n);
                 }
+                const HitRefinement refinement = cache[slot].refinement;
                 const std::array<DVec3, 3>& hp = cache[slot].p;
                 const std::array<DVec3, 3>& hn = cache[slot].n;
                 const PNPatch& patch = cache[slot].patch;
@@ -564,11 +609,11 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
                 DVec3 nh;
                 double t_hit = tc.x;
                 bool refined = false;
-                if (s.refinement != HitRefinement::Flat) {
+                if (refinement != HitRefinement::Flat) {
                     if (auto x = patch.intersect(o, d, DVec3(1.0 - tc.y - tc.z, tc.y, tc.z))) {
                         const double c0 = x->c1, c1 = x->c2, c2 = 1.0 - x->c1 - x->c2;
                         const DVec3 interp = c0 * hn[0] + c1 * hn[1] + c2 * hn[2];
-                        if (s.refinement == HitRefinement::PN) {
+                        if (refinement == HitRefinement::PN) {
                             // The patch's own surface normal, on the side of the vertex normals.
                             nh = glm::cross(x->d1, x->d2);
                             if (glm::dot(nh, interp) < 0.0) nh = -nh;

@@ -32,6 +32,7 @@
 // count.
 #include "bake/embree_scene.h"
 #include "bake/map_metadata.h"
+#include "bake/smooth_triangles.h"
 #include "core/image.h"
 #include "mesh/mesh.h"
 #include "mesh/normal_interpolation.h"
@@ -53,8 +54,10 @@ namespace relief {
 ///                 derivatives) there: the most accurate on smooth high polys (docs/bake.md)
 ///   pn-quadratic  the same hit, PN's quadratic normal field (continuous across edges,
 ///                 but half as accurate as pn on the demo assets)
-/// A triangle whose three normals are equal (flat shading) gives the flat result in all three.
-enum class HitRefinement { Flat, PN, PNQuadratic };
+///   auto          pn on the triangles that lie on a smooth surface their vertex normals
+///                 describe, flat at creases (bake/smooth_triangles.h)
+/// A triangle whose three normals are equal (flat shading) gives the flat result in all of them.
+enum class HitRefinement { Flat, PN, PNQuadratic, Auto };
 std::string_view to_string(HitRefinement r);
 std::optional<HitRefinement> parse_hit_refinement(std::string_view s);
 std::vector<HitRefinement> all_hit_refinements();
@@ -102,6 +105,14 @@ struct BakeSettings {
     /// Also fill BakeResult::texel_tri / texel_bary / texel_ray for each texel's first
     /// sample (the texel centre when samples = 1): what the validation tests re-trace.
     bool record_texels = false;
+    /// Matching by name (mesh/match_names.h): each low-poly part's rays hit only the
+    /// high-poly parts whose names match it ("body_low" <- "body_high*"); a low-poly part with
+    /// no match is baked by no ray (its texels are misses, padded; listed in
+    /// BakeResult::unmatched_low_parts). Off: every ray may hit every part, and hits on a
+    /// part of another name are counted (BakeStats::wrong_part_hits).
+    bool match_by_name = false;
+    /// HitRefinement::Auto: which triangles count as smooth (bake/smooth_triangles.h).
+    SmoothTriangleRule auto_rule;
     /// Called with the fraction done, in [0, 1], increasing; calls are serialized (never
     /// two at once) but may come from any worker thread.
     std::function<void(double)> progress;
@@ -120,6 +131,11 @@ struct BakeStats {
     int64_t backface_hits = 0;    ///< samples that used a back face (no front face on the segment)
     int64_t overlap_samples = 0;  ///< samples claimed by more than one triangle (overlapping UVs)
     int64_t refine_fallbacks = 0; ///< PN refinement did not converge; flat hit kept
+    /// Samples whose hit lies on a high-poly part whose name does not match the sample's
+    /// low-poly part, counted among the parts that have a match (so a bake whose names do
+    /// not follow the convention counts nothing). Always 0 with match_by_name.
+    int64_t wrong_part_hits = 0;
+    int64_t unmatched_samples = 0; ///< match_by_name: samples of low-poly parts with no match
     double seconds_bvh = 0.0;     ///< BVH build (0 when a prebuilt scene was passed)
     double seconds_rays = 0.0;    ///< rasterization, ray casting and shading
 };
@@ -139,6 +155,7 @@ struct BakeResult {
     std::vector<SceneRay> texel_ray;
     RayDistances distances;
     BakeStats stats;
+    std::vector<std::string> unmatched_low_parts;  ///< match_by_name: low-poly parts with no match
 };
 
 /// Checks the inputs (UVs and normals on the low poly, normals on the high poly, a cage of

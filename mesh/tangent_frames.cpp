@@ -118,6 +118,15 @@ void check_input(const Mesh& mesh) {
 
 }  // namespace
 
+std::vector<Tangent> mesh_tangents(const Mesh& mesh) {
+    if (mesh.has_tangents()) {
+        if (mesh.tangents.size() != 3 * mesh.triangle_count())
+            throw Error(mesh.name + ": stored tangents do not match the triangles (one per corner)", ErrorKind::Internal);
+        return mesh.tangents;
+    }
+    return compute_mikktspace_tangents(mesh);
+}
+
 std::vector<Tangent> compute_mikktspace_tangents(const Mesh& mesh) {
     check_input(mesh);
     const std::size_t tri_count = mesh.triangle_count();

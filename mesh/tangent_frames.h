@@ -31,6 +31,11 @@ using Tangent = Vec4;
 /// reference would emit (1, 0, 0), sign -1); never NaN or Inf.
 std::vector<Tangent> compute_mikktspace_tangents(const Mesh& mesh);
 
+/// The mesh's tangent frames for tangent-space maps: the ones its file stores
+/// (Mesh::tangents, glTF TANGENT) when present, else compute_mikktspace_tangents(mesh) (what
+/// the glTF specification prescribes when a file stores none).
+std::vector<Tangent> mesh_tangents(const Mesh& mesh);
+
 /// An orthonormal frame; columns of the object_from_tangent rotation.
 struct Frame {
     Vec3 t, b, n;
