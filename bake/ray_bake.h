@@ -89,7 +89,7 @@ struct BakeSettings {
     NormalInterpolation low_normals = NormalInterpolation::Linear;  ///< ray direction / normal-only frame
     TangentFrame frame = TangentFrame::MikkTSpace;
     GreenConvention green = GreenConvention::OpenGL;
-    HitRefinement refinement = HitRefinement::PN;
+    HitRefinement refinement = HitRefinement::Flat;  // what the artist sees (docs/bake.md, "High-poly normal")
     /// Cage offset (front distance) in world units; negative = default_ray_distances. Not
     /// used with a cage mesh.
     double front_world = -1.0;

@@ -5,6 +5,8 @@
 #include "core/error.h"
 #include "core/parallel.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace relief {
@@ -21,23 +23,17 @@ std::vector<uint8_t> smooth_triangles(const Mesh& mesh, const SmoothTriangleRule
                 cos_dev[t][k] = f == Vec3(0.0f) ? 1.0f : std::clamp(glm::dot(f, mesh.normal(t, k)), -1.0f, 1.0f);
         }
     }, nthreads);
-    // Per vertex (normal index: corners sharing it share the normal), the fan's extremes.
-    std::vector<float> cos_min(nn, 1.0f), cos_max(nn, -1.0f);
+    // Per vertex (normal index: corners sharing it share the normal), the fan's largest
+    // deviation, as the smallest cosine.
+    std::vector<float> cos_min(nn, 1.0f);
     for (std::size_t t = 0; t < nt; ++t)
         for (int k = 0; k < 3; ++k) {
             const uint32_t v = mesh.normal_tris[t][k];
             cos_min[v] = std::min(cos_min[v], cos_dev[t][k]);
-            cos_max[v] = std::max(cos_max[v], cos_dev[t][k]);
         }
-    std::vector<uint8_t> smooth_vertex(nn, 1);
-    const double flat = rule.flat_deg * kPi / 180.0;
-    parallel_for(0, static_cast<int64_t>(nn), 1 << 14, [&](int64_t b, int64_t e) {
-        for (int64_t v = b; v < e; ++v) {
-            if (cos_max[v] < cos_min[v]) continue;  // no triangle uses it
-            const double a_max = std::acos(double(cos_min[v])), a_min = std::acos(double(cos_max[v]));
-            smooth_vertex[v] = a_max <= flat || a_min >= rule.consistency * a_max;
-        }
-    }, nthreads);
+    const float limit = static_cast<float>(std::cos(rule.max_deviation_deg * kPi / 180.0));
+    std::vector<uint8_t> smooth_vertex(nn);
+    for (std::size_t v = 0; v < nn; ++v) smooth_vertex[v] = cos_min[v] >= limit;
     std::vector<uint8_t> out(nt);
     for (std::size_t t = 0; t < nt; ++t) {
         const Tri& n = mesh.normal_tris[t];

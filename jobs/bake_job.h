@@ -33,7 +33,7 @@ struct BakeJob {
     NormalSpace space = NormalSpace::Tangent;
     GreenConvention convention = GreenConvention::OpenGL;
     NormalInterpolation low_normals = NormalInterpolation::Linear;
-    HitRefinement high_patch = HitRefinement::PN;
+    HitRefinement high_patch = HitRefinement::Flat;
     std::optional<double> extrusion;     ///< front distance, world units; none: auto
     std::optional<double> max_distance;  ///< back (and front unless extrusion); none: auto
     int padding = 16;                    ///< texels, or kInfinitePadding

@@ -197,6 +197,7 @@ TEST(RayBake, BumpySphereMikkTSpaceAt512) {
     // 1024^2 and 2048^2 are in DISABLED_BumpySphereFullSize (docs/bake.md has the figures).
     BakeSettings s;
     s.width = s.height = 512;
+    s.refinement = HitRefinement::PN;  // (the default is flat: docs/bake.md, "High-poly normal")
     const Accuracy pn = measure(asset("bumpy-sphere"), s);
     s.refinement = HitRefinement::Flat;
     const Accuracy flat = measure(asset("bumpy-sphere"), s);
@@ -261,6 +262,7 @@ TEST(RayBake, EveryAssetFrameAndConvention) {
         BakeSettings s;
         s.width = s.height = 256;
         s.frame = c.frame;
+        s.refinement = HitRefinement::PN;  // the bounds are pn's (the default is flat)
         const Accuracy acc = measure(asset(c.asset), s);
         std::printf("%-6s %-11s tangent: %s\n", c.asset, std::string(to_string(c.frame)).c_str(),
                     describe(acc.tangent).c_str());
@@ -308,6 +310,7 @@ TEST(RayBake, StoredEncodings) {
     };
     BakeSettings s;
     s.width = s.height = 256;
+    s.refinement = HitRefinement::PN;  // the figures are on top of pn's bake error (the default is flat)
     s.record_texels = true;
     const BakeResult r = bake_from_high(asset("bumpy-sphere").low, nullptr, asset("bumpy-sphere").high, s);
     for (const Case& c : cases) {
