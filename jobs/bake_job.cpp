@@ -9,8 +9,11 @@
 #include "jobs/cache.h"
 #include "jobs/report_format.h"
 #include "mesh/assets.h"
+#include "bake/udim_bake.h"
 #include "mesh/load.h"
+#include "mesh/merge.h"
 #include "mesh/subdivide.h"
+#include "mesh/udim.h"
 
 #include <algorithm>
 #include <charconv>
@@ -47,11 +50,35 @@ OptionTable<BakeJob> make_bake_options() {
                          "mask maps",
                          PathRole::Input))
         .positional = true;
-    add(string_option<J>("high", &J::high, "High-poly mesh to bake from", PathRole::Input));
+    {
+        Option<J> o;
+        o.name = "high";
+        o.type = OptionType::Path;
+        o.role = PathRole::Input;
+        o.repeatable = true;
+        o.help = "High-poly mesh to bake from; repeat it, or name a folder, for a high poly in several files "
+                 "(one BVH over all; each file's objects keep their names)";
+        o.set = [](J& j, const std::string& v) {
+            if (v.empty()) throw Error(option_error_prefix("high", v) + "empty path", ErrorKind::Usage);
+            j.high.push_back(v);
+        };
+        o.get = [](const J& j) { return join_words(j.high, "\n"); };
+        o.clear = [](J& j) { j.high.clear(); };
+        add(std::move(o));
+    }
     add(string_option<J>("height", &J::height, "Height map to convert instead (any format OpenImageIO reads)",
                          PathRole::Input));
-    add(string_option<J>("output", &J::output, "Output normal map; its extension picks the format", PathRole::Output))
+    add(string_option<J>("output", &J::output,
+                         "Output normal map; its extension picks the format. <UDIM> (1001, 1002, ...) or <UVTILE> "
+                         "(u1_v1, ...) in it: one map per UDIM tile of the low poly",
+                         PathRole::Output))
         .alias = "-o";
+    add(flag_option<J>("match-by-name", &J::match_by_name,
+                       "Each low-poly part bakes only the high-poly parts of its name (body_low <- body_high*; "
+                       "docs/bake.md)"));
+    add(string_option<J>("node", &J::node, "glTF low poly: bake only this node (and its children)"));
+    add(string_option<J>("high-node", &J::high_node, "glTF high poly: use only this node (and its children)"));
+    add(integer_option<J>("uv-set", &J::uv_set, 0, 31, "glTF low poly: which TEXCOORD_n set to bake into"));
     add(size_option<J>("size", &J::size, kMaxBakeSide,
                        fmt::format("Map size W or WxH in texels, 1..{} (default 1024; a height map: its own size)",
                                    kMaxBakeSide)));
@@ -90,7 +117,9 @@ OptionTable<BakeJob> make_bake_options() {
     add(choice_option<J>("low-normals", &J::low_normals, all_normal_interpolations(), parse_normal_interpolation,
                          [](NormalInterpolation v) { return to_string(v); }, "Low-poly normal interpolation"));
     add(choice_option<J>("high-patch", &J::high_patch, all_hit_refinements(), parse_hit_refinement,
-                         [](HitRefinement v) { return to_string(v); }, "High-poly hit evaluation"));
+                         [](HitRefinement v) { return to_string(v); },
+                         "High-poly hit evaluation: flat (what the artist sees; default), pn (curved patch: coarse "
+                         "tessellations of smooth surfaces), pn-quadratic, auto (pn where fans are smooth)"));
     add(string_option<J>("cage", &J::cage, "Cage mesh (the low poly's topology); rays start on it", PathRole::Input));
     add(optional_number_option<J>("extrusion", &J::extrusion, 0.0, std::numeric_limits<double>::max(),
                                   "Auto-cage offset (front distance), world units (default: auto)"));
@@ -351,11 +380,14 @@ void run_height(const BakeJob& o, const JobContext& ctx, const JobLog& log, Bake
                              "texels)", src_w, src_h, s.width, s.height, scale));
 }
 
-// High poly -> low poly by ray casting.
+// High poly -> low poly by ray casting. With <UDIM> in -o, one bake per UDIM tile, each
+// padded and written here (into `written`); otherwise the fields for run() to write.
 void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSettings& s, MapWriteOptions& w,
-              BakeFields& fields, std::string& summary, Phases& t, JobResult& result) {
+              BakeFields& fields, std::string& summary, Phases& t, JobResult& result, std::vector<std::string>& written) {
     MeshLoadOptions lo;
     lo.require_uvs = true;
+    lo.gltf_node = o.node;
+    lo.uv_set = o.uv_set;
     auto t0 = Clock::now();
     std::shared_ptr<const CachedMesh> low_loaded = load(ctx, o.low, lo);
     const Mesh* low = &low_loaded->mesh;
@@ -381,20 +413,55 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
         cage = load(ctx, o.cage, co);
     }
     check_bake_inputs(*low, cage ? &cage->mesh : nullptr, s);  // before loading the (big) high poly
+    // UDIM: the tiles the low poly occupies (a triangle spanning tiles is an error naming it),
+    // and every tile's output checked before the high poly is loaded.
+    const bool udim = has_udim_token(o.output);
+    UdimLayout layout;
+    if (udim) {
+        layout = udim_layout(*low);
+        for (int tile : layout.tiles)
+            for (BakeMap m : o.maps) check_writable_path(bake_map_path(expand_udim_pattern(o.output, tile), m));
+        log.info(fmt::format("relief bake: {} UDIM tiles ({})", layout.tiles.size(), [&] {
+            std::string list;
+            for (int tile : layout.tiles) list += (list.empty() ? "" : ", ") + std::to_string(tile);
+            return list;
+        }()));
+    } else if (low->has_uvs()) {
+        try {
+            const UdimLayout l = udim_layout(*low);
+            if (!l.single_unit_tile())
+                log.warning(fmt::format("{}: its UVs occupy {} UDIM tiles; only [0,1] (tile 1001) is baked. Put <UDIM> "
+                                        "in -o to bake one map per tile.", o.low, l.tiles.size()));
+        } catch (const Error&) {
+            // UVs outside [0,1] that are no UDIM layout: baked as before (the part in [0,1]).
+        }
+    }
     check_stop(ctx);
-    const MeshLoadOptions ho{};
-    std::shared_ptr<const CachedMesh> high_loaded = load(ctx, o.high, ho);
+    MeshLoadOptions ho;
+    ho.gltf_node = o.high_node;
+    std::shared_ptr<const CachedMesh> high_loaded;
+    if (ctx.cache) {
+        high_loaded = ctx.cache->mesh(o.high, ho);
+    } else {
+        auto m = std::make_shared<CachedMesh>();
+        m->mesh = load_meshes(o.high, ho, &m->report);
+        high_loaded = m;
+    }
     const Mesh& high = high_loaded->mesh;
+    const std::string high_name = o.high.size() == 1 ? o.high[0] : high.name;
     t.load = seconds_since(t0);
     for (const auto& wmsg : low_loaded->report.warnings) log.warning(wmsg);
     for (const auto& wmsg : high_loaded->report.warnings) log.warning(wmsg);
+    if (o.high.size() > 1 || high.objects.names.size() > 1)
+        log.info(fmt::format("relief bake: high poly {}: {} triangles in {} object(s)", high_name,
+                             group_digits(int64_t(high.triangle_count())), high.objects.names.size()));
     check_stop(ctx);
 
     if (!o.bvh) {
         // Embree's Morton builder (low) builds ~5x faster than the binned SAH one (medium)
         // but traces ~10 % slower; measured break-even (bench BM_BvhBuild, BM_Trace) near 16
         // rays per triangle.
-        const double rays = double(s.width) * s.height * s.samples * s.samples;
+        const double rays = double(s.width) * s.height * s.samples * s.samples * (udim ? double(layout.tiles.size()) : 1.0);
         s.bvh_quality = rays < 16.0 * double(high.triangle_count()) ? BvhQuality::Low : BvhQuality::Medium;
     }
     t0 = Clock::now();
@@ -413,16 +480,65 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
     s.want_object = wants(o, BakeMap::Object) || (wants(o, BakeMap::Normal) && o.space == NormalSpace::Object);
     s.want_coverage = o.alpha;
     s.want_distance = wants(o, BakeMap::Height);
+    s.match_by_name = o.match_by_name;
     s.progress = progress_forwarder(ctx, log);
+    w.options_text = fmt::format(
+        "source=high high={} samples={} frame={} green={} low-normals={} high-patch={}{}{}", join_words(o.high, ","),
+        s.samples, to_string(s.frame), to_string(s.green), to_string(s.low_normals), to_string(s.refinement),
+        cage ? " cage=" + o.cage : std::string(), o.match_by_name ? " match-by-name" : "");
+
+    BakeStats st;              // summed over the tiles
+    RayDistances distances;
+    std::vector<std::string> unmatched;
+    auto account = [&](const BakeResult& r) {
+        const BakeStats& b = r.stats;
+        st.texels += b.texels; st.texels_covered += b.texels_covered; st.texels_missed += b.texels_missed;
+        st.samples += b.samples; st.rays += b.rays; st.sample_misses += b.sample_misses;
+        st.backface_hits += b.backface_hits; st.overlap_samples += b.overlap_samples;
+        st.refine_fallbacks += b.refine_fallbacks; st.wrong_part_hits += b.wrong_part_hits;
+        st.unmatched_samples += b.unmatched_samples;
+        distances = r.distances;
+        for (const std::string& n : r.unmatched_low_parts)
+            if (std::find(unmatched.begin(), unmatched.end(), n) == unmatched.end()) unmatched.push_back(n);
+    };
     t0 = Clock::now();
-    BakeResult r = bake_from_high(*low, cage ? &cage->mesh : nullptr, high, *scene, s);
-    t.rays = seconds_since(t0);
-    const BakeStats st = r.stats;
-    log.info(fmt::format("relief bake: {} ({} triangles) -> {}x{}, {}x{} samples per texel; rays {} {:.6g} "
+    if (udim) {
+        double rays_s = 0;
+        bake_udim_tiles(*low, cage ? &cage->mesh : nullptr, high, *scene, layout, s, [&](int tile, BakeResult& r) {
+            rays_s += seconds_since(t0);
+            account(r);
+            BakeFields f = fields_from(r, s);
+            check_maps_available(o.maps, f, w);
+            auto tp = Clock::now();
+            pad_fields(f, w.padding);
+            t.pad += seconds_since(tp);
+            tp = Clock::now();
+            MapWriteOptions tw = w;
+            tw.options_text += fmt::format(" udim={} front={:.9g} back={:.9g}", tile, r.distances.front, r.distances.back);
+            const std::vector<std::string> out = write_bake_maps(o.maps, f, expand_udim_pattern(o.output, tile), tw);
+            written.insert(written.end(), out.begin(), out.end());
+            t.write += seconds_since(tp);
+            check_stop(ctx);
+            t0 = Clock::now();
+        });
+        t.rays = rays_s;
+    } else {
+        BakeResult r = bake_from_high(*low, cage ? &cage->mesh : nullptr, high, *scene, s);
+        t.rays = seconds_since(t0);
+        account(r);
+        w.options_text += fmt::format(" front={:.9g} back={:.9g}", r.distances.front, r.distances.back);
+        fields = fields_from(r, s);
+        check_maps_available(o.maps, fields, w);
+        t0 = Clock::now();
+        pad_fields(fields, w.padding);
+        t.pad = seconds_since(t0);
+    }
+    log.info(fmt::format("relief bake: {} ({} triangles) -> {}{}x{}, {}x{} samples per texel; rays {} {:.6g} "
                          "front, {:.6g} back (world units{})",
-                         o.high, group_digits(int64_t(high.triangle_count())), s.width, s.height, s.samples, s.samples,
-                         cage ? "from the cage" : "from an offset cage", cage ? 0.0 : r.distances.front,
-                         r.distances.back,
+                         high_name, group_digits(int64_t(high.triangle_count())),
+                         udim ? fmt::format("{} tiles of ", layout.tiles.size()) : std::string(), s.width, s.height,
+                         s.samples, s.samples, cage ? "from the cage" : "from an offset cage", cage ? 0.0 : distances.front,
+                         distances.back,
                          (s.front_world < 0 || s.back_world < 0)
                              ? fmt::format("; auto: {:.6g} = max(2% of the low poly's box diagonal, 1.25 x "
                                            "the high poly's overhang up to 25%)", auto_d.front)
@@ -439,16 +555,15 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
     if (st.backface_hits > 0)
         log.info(fmt::format("relief bake: {} samples hit only back faces of the high poly (inside-out or "
                              "mixed winding?); used the first back face", group_digits(st.backface_hits)));
-    w.options_text = fmt::format(
-        "source=high high={} samples={} frame={} green={} low-normals={} high-patch={} front={:.9g} back={:.9g}{}",
-        o.high, s.samples, to_string(s.frame), to_string(s.green), to_string(s.low_normals), to_string(s.refinement),
-        r.distances.front, r.distances.back, cage ? " cage=" + o.cage : std::string());
-    fields = fields_from(r, s);
-    check_maps_available(o.maps, fields, w);
-    t0 = Clock::now();
-    pad_fields(fields, w.padding);
-    t.pad = seconds_since(t0);
-    summary = fmt::format("relief bake: {} texels ({} covered), {} rays, {} misses ({} texels), ",
+    if (st.wrong_part_hits > 0)
+        log.warning(fmt::format("{} samples hit a high-poly part of another name (e.g. one part's rays reaching its "
+                                "neighbour); --match-by-name keeps each part to its namesakes",
+                                group_digits(st.wrong_part_hits)));
+    if (!unmatched.empty())
+        log.warning(fmt::format("--match-by-name: no high-poly part matches {} ({} samples left unbaked, padded)",
+                                join_words(unmatched), group_digits(st.unmatched_samples)));
+    summary = fmt::format("relief bake: {}{} texels ({} covered), {} rays, {} misses ({} texels), ",
+                          udim ? fmt::format("{} UDIM tiles, ", layout.tiles.size()) : std::string(),
                           group_digits(st.texels), group_digits(st.texels_covered), group_digits(st.rays),
                           group_digits(st.sample_misses), group_digits(st.texels_missed));
     result.statistics = {{"texels", double(st.texels)},
@@ -458,7 +573,9 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
                          {"texels_missed", double(st.texels_missed)},
                          {"backface_hits", double(st.backface_hits)},
                          {"overlap_samples", double(st.overlap_samples)},
+                         {"wrong_part_hits", double(st.wrong_part_hits)},
                          {"high_triangles", double(high.triangle_count())}};
+    if (udim) result.statistics.push_back({"udim_tiles", double(layout.tiles.size())});
 }
 
 }  // namespace
@@ -479,16 +596,35 @@ void validate(const BakeJob& o) {
         throw Error("--subdivide refines the low poly of a ray-cast bake; a --height conversion has none",
                     ErrorKind::Usage);
     if (o.maps.empty()) throw Error("--maps: no map to write", ErrorKind::Usage);
+    if (from_height && has_udim_token(o.output))
+        throw Error("<UDIM> / <UVTILE> in -o needs a ray-cast bake (--high): a height map is one texture",
+                    ErrorKind::Usage);
+    if (from_height && o.match_by_name)
+        throw Error("--match-by-name matches the parts of --high meshes; a --height conversion has none", ErrorKind::Usage);
+    if (from_height && !o.high_node.empty()) throw Error("--high-node needs --high", ErrorKind::Usage);
 }
 
+// With <UDIM> in -o the paths are patterns: the tiles are known once the low poly is read.
 std::vector<std::string> output_paths(const BakeJob& job) {
     std::vector<std::string> out;
     for (BakeMap m : job.maps) out.push_back(bake_map_path(job.output, m));
     return out;
 }
 
+// Every file: each --high separately, a folder as the mesh files in it (so an up-to-date
+// key changes with any of them).
 std::vector<std::string> input_paths(const BakeJob& job) {
-    return option_paths(bake_job_options(), job, PathRole::Input);
+    std::vector<std::string> out;
+    if (!job.low.empty()) out.push_back(job.low);
+    try {
+        const std::vector<std::string> highs = expand_mesh_paths(job.high);
+        out.insert(out.end(), highs.begin(), highs.end());
+    } catch (const Error&) {
+        out.insert(out.end(), job.high.begin(), job.high.end());  // an unreadable folder: the run reports it
+    }
+    if (!job.height.empty()) out.push_back(job.height);
+    if (!job.cage.empty()) out.push_back(job.cage);
+    return out;
 }
 
 JobResult run(const BakeJob& o, const JobContext& ctx) {
@@ -534,12 +670,14 @@ JobResult run(const BakeJob& o, const JobContext& ctx) {
     BakeFields fields;
     std::string summary;
     if (from_height) run_height(o, ctx, log, s, w, fields, summary, t);
-    else run_rays(o, ctx, log, s, w, fields, summary, t, result);
+    else run_rays(o, ctx, log, s, w, fields, summary, t, result, result.outputs);
     check_stop(ctx);
 
-    auto t0 = Clock::now();
-    result.outputs = write_bake_maps(o.maps, fields, o.output, w);
-    t.write = seconds_since(t0);
+    if (!has_udim_token(o.output) || from_height) {
+        auto t0 = Clock::now();
+        result.outputs = write_bake_maps(o.maps, fields, o.output, w);
+        t.write = seconds_since(t0);
+    }
     const double total = seconds_since(t_all);
     if (from_height && summary.empty())
         summary = fmt::format("relief bake: {}x{} texels from height map {}, {:.2f} s (load {:.2f}, filter {:.2f}, "

@@ -22,10 +22,18 @@ namespace relief::jobs {
 
 struct BakeJob {
     std::string low;     ///< low-poly mesh with UVs (ray bake; optional with a height map)
-    std::string high;    ///< high-poly mesh (ray bake)
+    /// High-poly meshes (ray bake): files or folders of them, merged into one mesh with an
+    /// object per file object (mesh/merge.h) and one BVH.
+    std::vector<std::string> high;
     std::string height;  ///< height map (instead of `high`)
     std::string cage;    ///< cage mesh with the low poly's topology
-    std::string output;  ///< the normal map; other maps go beside it (bake_map_path)
+    /// The normal map; other maps go beside it (bake_map_path). With <UDIM> or <UVTILE> in
+    /// it, one map per UDIM tile the low poly's UVs occupy (mesh/udim.h).
+    std::string output;
+    std::string node;       ///< glTF low poly: only this node and its descendants
+    std::string high_node;  ///< glTF high polys: only this node and its descendants
+    int uv_set = 0;         ///< glTF low poly: TEXCOORD_n to bake into
+    bool match_by_name = false;  ///< low-poly parts bake only their high-poly namesakes (mesh/match_names.h)
     std::optional<std::pair<int, int>> size;  ///< none: 1024, or the height map's own size
     std::vector<BakeMap> maps{BakeMap::Normal};
     int samples = 1;  ///< N x N per texel

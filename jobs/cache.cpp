@@ -2,6 +2,8 @@
 
 #include "jobs/cache.h"
 
+#include "mesh/merge.h"
+
 #include <sys/stat.h>
 
 #include <filesystem>
@@ -30,14 +32,19 @@ std::string file_identity(const std::string& path) {
 
 // require_uvs only checks (a load that passes it gives the same mesh as one without it), so
 // it is not part of the key: mesh() checks it against what the loader reported.
-std::string mesh_key(const std::string& path, const MeshLoadOptions& o) {
-    return fmt::format("mesh|{}|n{}", file_identity(path), int(o.compute_missing_normals));
+std::string mesh_key(const std::vector<std::string>& paths, const MeshLoadOptions& o) {
+    std::string files;
+    for (const std::string& f : expand_mesh_paths(paths)) files += file_identity(f) + "|";
+    return fmt::format("mesh|{}n{}|node={}|uv{}", files, int(o.compute_missing_normals), o.gltf_node, o.uv_set);
 }
+
 
 int64_t mesh_bytes(const Mesh& m) {
     return int64_t(m.positions.size() * sizeof(Vec3) + m.triangles.size() * sizeof(Tri) + m.uvs.size() * sizeof(Vec2) +
                    m.uv_tris.size() * sizeof(Tri) + m.normals.size() * sizeof(Vec3) +
-                   m.normal_tris.size() * sizeof(Tri));
+                   m.normal_tris.size() * sizeof(Tri) + m.tangents.size() * sizeof(Vec4) +
+                   (m.objects.of_triangle.size() + m.groups.of_triangle.size() + m.materials.of_triangle.size()) *
+                       sizeof(uint32_t));
 }
 
 }  // namespace
@@ -97,11 +104,15 @@ std::shared_ptr<const T> JobCache::get_or_make(const std::string& key, int64_t& 
 }
 
 std::shared_ptr<const CachedMesh> JobCache::mesh(const std::string& path, const MeshLoadOptions& options) {
+    return mesh(std::vector<std::string>{path}, options);
+}
+
+std::shared_ptr<const CachedMesh> JobCache::mesh(const std::vector<std::string>& paths, const MeshLoadOptions& options) {
     std::shared_ptr<const CachedMesh> m = get_or_make<CachedMesh>(
-        mesh_key(path, options), m_stats.mesh_hits, m_stats.mesh_loads,
+        mesh_key(paths, options), m_stats.mesh_hits, m_stats.mesh_loads,
         [&] {
             auto m = std::make_shared<CachedMesh>();
-            m->mesh = load_mesh(path, options, &m->report);
+            m->mesh = load_meshes(paths, options, &m->report);
             return std::shared_ptr<const CachedMesh>(std::move(m));
         },
         [](const CachedMesh& m) { return mesh_bytes(m.mesh); });
@@ -109,7 +120,7 @@ std::shared_ptr<const CachedMesh> JobCache::mesh(const std::string& path, const 
         // Loaded for a job that did not need UVs: load again to get the reader's own error
         // (it names the first face without them).
         CachedMesh again;
-        again.mesh = load_mesh(path, options, &again.report);
+        again.mesh = load_meshes(paths, options, &again.report);
         return std::make_shared<const CachedMesh>(std::move(again));
     }
     return m;
@@ -118,7 +129,13 @@ std::shared_ptr<const CachedMesh> JobCache::mesh(const std::string& path, const 
 std::shared_ptr<const EmbreeScene> JobCache::scene(const std::string& path, const MeshLoadOptions& options,
                                                    const std::shared_ptr<const CachedMesh>& mesh,
                                                    const SceneOptions& so) {
-    const std::string key = fmt::format("scene|{}|q{}|r{}", mesh_key(path, options), int(so.quality), int(so.robust));
+    return scene(std::vector<std::string>{path}, options, mesh, so);
+}
+
+std::shared_ptr<const EmbreeScene> JobCache::scene(const std::vector<std::string>& paths, const MeshLoadOptions& options,
+                                                   const std::shared_ptr<const CachedMesh>& mesh,
+                                                   const SceneOptions& so) {
+    const std::string key = fmt::format("scene|{}|q{}|r{}", mesh_key(paths, options), int(so.quality), int(so.robust));
     // Embree's BVH and its copy of the vertices: about 100 bytes per triangle (order of
     // magnitude for the medium builder).
     const int64_t bytes = int64_t(mesh->mesh.triangle_count()) * 100;

@@ -41,10 +41,17 @@ public:
     /// The mesh at `path` loaded with `options` (once per file version and options). Throws
     /// what load_mesh throws, to every caller waiting for that load.
     std::shared_ptr<const CachedMesh> mesh(const std::string& path, const MeshLoadOptions& options);
+    /// Several mesh files, or folders of them, merged into one (mesh/merge.h load_meshes),
+    /// once per version of every file; one path gives exactly mesh(path, options).
+    std::shared_ptr<const CachedMesh> mesh(const std::vector<std::string>& paths, const MeshLoadOptions& options);
 
     /// The Embree scene of the mesh at `path` (as mesh() loaded it with `options`), built
     /// with `scene_options`.
     std::shared_ptr<const EmbreeScene> scene(const std::string& path, const MeshLoadOptions& options,
+                                             const std::shared_ptr<const CachedMesh>& mesh,
+                                             const SceneOptions& scene_options);
+    /// The same for the merged mesh of several paths.
+    std::shared_ptr<const EmbreeScene> scene(const std::vector<std::string>& paths, const MeshLoadOptions& options,
                                              const std::shared_ptr<const CachedMesh>& mesh,
                                              const SceneOptions& scene_options);
 

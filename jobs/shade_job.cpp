@@ -8,11 +8,13 @@
 #include "jobs/cache.h"
 #include "mesh/load.h"
 #include "mesh/subdivide.h"
+#include "mesh/udim.h"
 #include "shade/maps.h"
 #include "shade/output.h"
 #include "shade/preview.h"
 #include "shade/renderer.h"
 #include "shade/spec_parse.h"
+#include "shade/udim_atlas.h"
 
 #include <chrono>
 #include <memory>
@@ -221,8 +223,18 @@ std::vector<std::string> output_paths(const ShadeJob& job) {
     return out;
 }
 
+// A UDIM tile set (<UDIM> in --normal-map) stands for every existing tile file it names.
 std::vector<std::string> input_paths(const ShadeJob& job) {
-    return option_paths(shade_job_options(), job, PathRole::Input);
+    std::vector<std::string> out;
+    for (const std::string& p : option_paths(shade_job_options(), job, PathRole::Input)) {
+        if (!has_udim_token(p)) {
+            out.push_back(p);
+            continue;
+        }
+        const std::vector<std::string> tiles = udim_files_matching(p);
+        out.insert(out.end(), tiles.begin(), tiles.end());
+    }
+    return out;
 }
 
 JobResult run(const ShadeJob& o, const JobContext& ctx, std::string* details) {
@@ -246,8 +258,15 @@ JobResult run(const ShadeJob& o, const JobContext& ctx, std::string* details) {
     const TextureWrap wrap = st.wrap;
     const NormalMapOverrides ov = overrides_from(o);
 
+    // A UDIM tile set is read once the mesh says which tiles it needs.
+    const bool udim_normals = has_udim_token(o.normal_map);
+    if (udim_normals && o.mesh.empty())
+        throw Error(o.normal_map + ": a UDIM tile set needs the MESH (its UVs say which tiles to read)", ErrorKind::Usage);
+    for (const std::string* other : {&o.cosine_map, &o.height_map, &o.color_map})
+        if (has_udim_token(*other))
+            throw Error(*other + ": only --normal-map reads UDIM tile sets", ErrorKind::Usage);
     std::optional<LoadedNormalMap> normals;
-    if (!o.normal_map.empty()) normals = load_normal_map(o.normal_map, ov, wrap, report);
+    if (!o.normal_map.empty() && !udim_normals) normals = load_normal_map(o.normal_map, ov, wrap, report);
 
     auto write_all = [&](Image& img) {
         if (!o.linear_output.empty()) write_preview(o.linear_output, img, wo);
@@ -282,7 +301,7 @@ JobResult run(const ShadeJob& o, const JobContext& ctx, std::string* details) {
     }
 
     if (st.supersampling < 0) st.supersampling = 4;
-    if (!normals && o.cosine_map.empty() && o.methods.find("relief=") == std::string::npos) {
+    if (!normals && !udim_normals && o.cosine_map.empty() && o.methods.find("relief=") == std::string::npos) {
         st.methods.relief = ReliefMethod::None;  // a mesh alone: its own normals
         log.info("relief shade: no --normal-map: shading the mesh's own normals (relief=none)");
     }
@@ -311,6 +330,17 @@ JobResult run(const ShadeJob& o, const JobContext& ctx, std::string* details) {
                              sr.triangles_out, sr.max_deviation_deg));
     }
     check_stop(ctx);
+    Mesh in_atlas;
+    if (udim_normals) {
+        // The tiles side by side in one texture, the mesh's UVs pointed into it.
+        const UdimLayout layout = udim_layout(*mesh);
+        UdimAtlas atlas = read_udim_atlas(o.normal_map, layout);
+        log.info(fmt::format("relief shade: UDIM tile set {}: {} tiles of {}x{}", o.normal_map, atlas.tiles.size(),
+                             atlas.tile_width, atlas.tile_height));
+        in_atlas = mesh_in_atlas(*mesh, layout, atlas);
+        mesh = &in_atlas;
+        normals = decode_normal_map(std::move(atlas.image), o.normal_map, ov, wrap, report);
+    }
 
     std::optional<Texture> cosine, height, colour;
     if (!o.cosine_map.empty()) cosine = load_cosine_map(o.cosine_map, wrap, report);

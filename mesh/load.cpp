@@ -214,7 +214,19 @@ void write_obj(const std::string& path, const Mesh& mesh) {
     for (const Vec3& p : mesh.positions) buf += fmt::format("v {} {} {}\n", p.x, p.y, p.z);
     for (const Vec2& t : mesh.uvs) buf += fmt::format("vt {} {}\n", t.x, t.y);
     for (const Vec3& n : mesh.normals) buf += fmt::format("vn {} {} {}\n", n.x, n.y, n.z);
+    // Names as o / g / usemtl statements where they change (meshes built in code have none).
+    uint32_t current[3] = {UINT32_MAX, UINT32_MAX, UINT32_MAX};
+    const TriangleNames* tables[3] = {&mesh.objects, &mesh.groups, &mesh.materials};
+    static constexpr const char* kStatement[3] = {"o", "g", "usemtl"};
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+        for (int k = 0; k < 3; ++k) {
+            if (tables[k]->empty()) continue;
+            const uint32_t i = tables[k]->index(t);
+            if (i == current[k]) continue;
+            current[k] = i;
+            const std::string& n = tables[k]->names[i];
+            buf += n.empty() ? fmt::format("{}\n", kStatement[k]) : fmt::format("{} {}\n", kStatement[k], n);
+        }
         buf += 'f';
         for (int k = 0; k < 3; ++k) {
             buf += fmt::format(" {}", mesh.triangles[t][k] + 1);

@@ -66,7 +66,8 @@ Mesh parse_gltf(std::string_view bytes, const std::string& name, const MeshLoadO
 Mesh parse_ply(std::string_view data, const std::string& name, const MeshLoadOptions& options,
                MeshLoadReport* report);
 
-/// Writes a mesh as OBJ (positions, UVs, normals, per-corner indices), atomically.
+/// Writes a mesh as OBJ (positions, UVs, normals, per-corner indices; objects, groups and
+/// materials as o / g / usemtl where they change), atomically.
 void write_obj(const std::string& path, const Mesh& mesh);
 
 /// Writes a mesh as binary little-endian PLY with per-vertex normals (and UVs when the

@@ -6,6 +6,8 @@
 #include "mesh/tangent_frames.h"
 
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <cmath>
 #include <map>
 
@@ -78,6 +80,45 @@ Mesh udim_tile_mesh(const Mesh& mesh, const UdimLayout& layout, int tile) {
     const float du = static_cast<float>(udim_u_index(tile)), dv = static_cast<float>(udim_v_index(tile));
     for (Vec2& uv : out.uvs) uv -= Vec2(du, dv);
     out.name = fmt::format("{} (UDIM {})", mesh.name, tile);
+    return out;
+}
+
+std::vector<std::string> udim_files_matching(const std::string& pattern) {
+    std::vector<std::string> out;
+    // Every tile a file can name: 1001 .. 1000 + 10 * 10000 would be many stats; list the
+    // folder instead and keep the names that some tile number expands to.
+    const std::filesystem::path dir = std::filesystem::path(pattern).parent_path();
+    std::error_code ec;
+    std::filesystem::directory_iterator it(dir.empty() ? std::filesystem::path(".") : dir, ec);
+    if (ec) return out;
+    std::vector<std::pair<int, std::string>> found;
+    for (const auto& e : it) {
+        const std::string name = e.path().filename().string();
+        // Candidate tile numbers: every run of 4+ digits in the name (<UDIM>), or u#_v# (<UVTILE>).
+        for (std::size_t i = 0; i < name.size(); ++i) {
+            if (!std::isdigit(static_cast<unsigned char>(name[i]))) continue;
+            std::size_t j = i;
+            while (j < name.size() && std::isdigit(static_cast<unsigned char>(name[j]))) ++j;
+            const std::string digits = name.substr(i, j - i);
+            auto try_tile = [&](int tile) {
+                if (tile < 1001 || udim_u_index(tile) < 0) return;
+                const std::string expect = expand_udim_pattern(pattern, tile);
+                if (std::filesystem::path(expect).filename().string() == name) found.emplace_back(tile, e.path().string());
+            };
+            if (digits.size() >= 4 && digits.size() <= 6) try_tile(std::stoi(digits));
+            // u<U>_v<V>
+            if (i >= 1 && name[i - 1] == 'u' && j + 2 < name.size() && name[j] == '_' && name[j + 1] == 'v') {
+                std::size_t k = j + 2;
+                while (k < name.size() && std::isdigit(static_cast<unsigned char>(name[k]))) ++k;
+                if (k > j + 2 && j - i <= 2 && k - (j + 2) <= 5)
+                    try_tile(udim_number(std::stoi(digits) - 1, std::stoi(name.substr(j + 2, k - j - 2)) - 1));
+            }
+            i = j;
+        }
+    }
+    std::sort(found.begin(), found.end());
+    found.erase(std::unique(found.begin(), found.end()), found.end());
+    for (auto& f : found) out.push_back(f.second);
     return out;
 }
 

@@ -45,6 +45,10 @@ UdimLayout udim_layout(const Mesh& mesh);
 /// map decodes seamlessly against its neighbours. Throws if the tile holds no triangle.
 Mesh udim_tile_mesh(const Mesh& mesh, const UdimLayout& layout, int tile);
 
+/// The existing files a pattern names, any tile, in tile order (for up-to-date keys and
+/// listings; empty when the folder cannot be read).
+std::vector<std::string> udim_files_matching(const std::string& pattern);
+
 /// True if `pattern` holds <UDIM> or <UVTILE>.
 bool has_udim_token(const std::string& pattern);
 /// `pattern` with every <UDIM> replaced by the tile number and every <UVTILE> by

@@ -15,6 +15,9 @@ DemoShadeAsset make_demo_shade_asset(const std::string& name, int map_size, Tang
     BakeSettings bs;
     bs.width = bs.height = map_size;
     bs.frame = frame;
+    // The maps the shading studies measure on (docs/shade.md) were baked with pn, the most
+    // exact evaluation on these analytic assets; kept so when flat became the default.
+    bs.refinement = HitRefinement::PN;
     bs.want_object = bs.want_coverage = bs.want_distance = false;
     bs.nthreads = nthreads;
     BakeResult r = bake_from_high(a.low, nullptr, a.high, bs);

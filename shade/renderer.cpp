@@ -363,7 +363,7 @@ ShadeScene make_shade_scene(const Mesh& mesh, const Texture* normal_map, const N
     const bool any_map = normal_map || cosine_map || height_map || color_map;
     if (any_map && !mesh.has_uvs()) throw Error(mesh.name + ": has no UVs, which the maps need", ErrorKind::Input);
     if ((normal_map || cosine_map) && info.space == NormalSpace::Tangent && info.frame == TangentFrame::MikkTSpace)
-        s.tangents = compute_mikktspace_tangents(mesh);
+        s.tangents = mesh_tangents(mesh);  // the file's own (glTF TANGENT) when it stores them
     return s;
 }
 

@@ -294,7 +294,7 @@ TEST(Batch, GeneratedAssetsGoodOnesMatchSingleBakesBadOnesFailAlone) {
         const std::string out = dir / "cli.png";
         const std::string args = b.height.empty()
                                      ? fmt::format("bake '{}' --high '{}' --size 64 --padding 4 --maps {} -o '{}'",
-                                                   b.low, b.high, b.maps.size() > 1 ? "normal,object" : "normal", out)
+                                                   b.low, b.high.front(), b.maps.size() > 1 ? "normal,object" : "normal", out)
                                      : fmt::format("bake --height '{}' --size 64 --padding 4 --scale 4 -o '{}'",
                                                    b.height, out);
         const auto [brc, btext] = tests::run_relief("-q " + args);

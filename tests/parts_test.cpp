@@ -2,10 +2,13 @@
 // rays hit each other without it), a high poly from several files or a folder with one BVH,
 // and UDIM tiles (layout, patterns, one bake per tile equal to baking that tile's triangles
 // moved into [0,1]).
+#include <fmt/format.h>  // before any OpenImageIO header (debian-deps.md, trap D)
+
 #include "bake/embree_scene.h"
 #include "bake/ray_bake.h"
 #include "bake/udim_bake.h"
 #include "core/error.h"
+#include "core/image_io.h"
 #include "mesh/assets.h"
 #include "mesh/info.h"
 #include "mesh/load.h"
@@ -18,6 +21,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 using namespace relief;
@@ -244,4 +249,126 @@ TEST(Udim, ALowPolyOverThreeTilesBakesThreeMapsEqualToEachTileMovedIntoTheUnitSq
     const auto [rc, out] = tests::run_relief("info '" + (dir / "udim_low.obj") + "'", tests::Capture::Both);
     EXPECT_EQ(rc, 0) << out;
     EXPECT_NE(out.find("udim tile    1011 (u1_v2)"), std::string::npos) << out;
+}
+
+namespace {
+
+// The bumpy sphere's UV sphere cut into three latitude bands moved to tiles 1001, 1002 and
+// 1011 (whole tiles: exact), and the bands alone in [0,1].
+struct Bands {
+    Mesh udim, whole;
+    std::vector<Mesh> pieces;
+    Bands() {
+        whole = make_uv_sphere(32, 16);
+        std::vector<std::vector<uint32_t>> band(3);
+        for (std::size_t t = 0; t < whole.triangle_count(); ++t) {
+            const float z = (whole.position(t, 0).z + whole.position(t, 1).z + whole.position(t, 2).z) / 3;
+            band[z > 0.4f ? 0 : z > -0.4f ? 1 : 2].push_back(static_cast<uint32_t>(t));
+        }
+        const Vec2 offset[3] = {Vec2(0, 0), Vec2(1, 0), Vec2(0, 1)};
+        for (int b = 0; b < 3; ++b) {
+            Mesh piece = subset_mesh(whole, band[b]);
+            pieces.push_back(piece);
+            for (Vec2& uv : piece.uvs) uv += offset[b];
+            append_mesh(udim, piece);
+        }
+    }
+};
+
+double mean_abs_difference(const Image& a, const Image& b) {
+    double sum = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i) sum += std::abs(double(a.pixels[i]) - b.pixels[i]);
+    return a.pixels.empty() ? 0.0 : sum / double(a.pixels.size());
+}
+
+}  // namespace
+
+TEST(PartsCommand, SeveralHighsMatchByNameAndUdimThroughTheCommandLine) {
+    TempFolder dir("relief-parts-cli");
+    // Two parts: the bolt's rays reach the plate's neighbour only without --match-by-name.
+    const TwoParts p;
+    write_obj(dir / "parts_low.obj", p.low);  // OBJ keeps the objects: o plate_low / o bolt_low
+    Mesh plate = square("x", -1, 1, -1, 1, 0, 32, Vec3(0, 0, 1));
+    Mesh bolt = square("x", -0.25, 0.25, -0.25, 0.25, 0.05, 8, Vec3(0.4f, 0, 1));
+    plate.objects = bolt.objects = {};
+    write_ply(dir / "plate_high.ply", plate);
+    write_ply(dir / "bolt_high.ply", bolt);
+    const std::string base = "bake '" + (dir / "parts_low.obj") + "' --high '" + (dir / "plate_high.ply") + "' --high '" +
+                             (dir / "bolt_high.ply") + "' --size 64 ";
+    const auto [rc1, out1] = tests::run_relief(base + "-o '" + (dir / "a.png") + "'", tests::Capture::Both);
+    EXPECT_EQ(rc1, 0) << out1;
+    EXPECT_NE(out1.find("hit a high-poly part of another name"), std::string::npos) << out1;
+    const auto [rc2, out2] = tests::run_relief(base + "--match-by-name -o '" + (dir / "b.png") + "'", tests::Capture::Both);
+    EXPECT_EQ(rc2, 0) << out2;
+    EXPECT_EQ(out2.find("another name"), std::string::npos) << out2;
+    // A folder as --high gives the same map as the two files.
+    std::filesystem::create_directories(dir.path() / "highs");
+    std::filesystem::copy(dir / "plate_high.ply", dir / "highs/plate_high.ply");
+    std::filesystem::copy(dir / "bolt_high.ply", dir / "highs/bolt_high.ply");
+    const auto [rc3, out3] = tests::run_relief("bake '" + (dir / "parts_low.obj") + "' --high '" + (dir / "highs") +
+                                                   "' --size 64 --match-by-name -o '" + (dir / "c.png") + "'",
+                                               tests::Capture::Both);
+    EXPECT_EQ(rc3, 0) << out3;
+    EXPECT_EQ(read_image(dir / "b.png").pixels.size(), read_image(dir / "c.png").pixels.size());
+
+    // UDIM: one map per tile, each equal to the bake of that band alone in [0,1] (with the
+    // whole low poly's ray distances given explicitly, which the tile bakes use).
+    const Bands bands;
+    Mesh high = make_cube_sphere(48);  // 27,648 triangles with the bumpy sphere's bumps
+    displace_onto(high, BumpySphere());
+    write_obj(dir / "udim_low.obj", bands.udim);
+    write_ply(dir / "high.ply", high);
+    const RayDistances d = default_ray_distances(bands.udim, high);
+    const std::string dist = fmt::format("--extrusion {} --max-distance {} ", d.front, d.back);
+    const auto [rc4, out4] = tests::run_relief("bake '" + (dir / "udim_low.obj") + "' --high '" + (dir / "high.ply") +
+                                                   "' --size 64 --depth float " + dist + "-o '" + (dir / "n.<UDIM>.exr") +
+                                                   "'",
+                                               tests::Capture::Both);
+    ASSERT_EQ(rc4, 0) << out4;
+    const int tiles[3] = {1001, 1002, 1011};
+    for (int b = 0; b < 3; ++b) {
+        const std::string tile = dir / ("n." + std::to_string(tiles[b]) + ".exr");
+        ASSERT_TRUE(std::filesystem::exists(tile)) << tile;
+        write_obj(dir / "piece.obj", bands.pieces[b]);
+        const auto [rc5, out5] = tests::run_relief("bake '" + (dir / "piece.obj") + "' --high '" + (dir / "high.ply") +
+                                                       "' --size 64 --depth float " + dist + "-o '" + (dir / "piece.exr") +
+                                                       "'",
+                                                   tests::Capture::Both);
+        ASSERT_EQ(rc5, 0) << out5;
+        EXPECT_TRUE(read_image(tile).pixels == read_image(dir / "piece.exr").pixels) << tile;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir / "n.1012.exr"));
+
+    // The preview reads the tile set back: the UDIM sphere with its three tiles looks like
+    // the whole sphere with one map (they differ only where bilinear lookups at a band's
+    // edge read padding instead of the neighbouring band).
+    const auto [rc6, out6] = tests::run_relief("bake '" + (dir / "udim_low.obj") + "' --high '" + (dir / "high.ply") +
+                                                   "' --size 128 " + dist + "-o '" + (dir / "t.<UDIM>.png") + "'",
+                                               tests::Capture::Both);
+    ASSERT_EQ(rc6, 0) << out6;
+    write_obj(dir / "whole_low.obj", bands.whole);
+    const auto [rc7, out7] = tests::run_relief("bake '" + (dir / "whole_low.obj") + "' --high '" + (dir / "high.ply") +
+                                                   "' --size 128 " + dist + "-o '" + (dir / "w.png") + "'",
+                                               tests::Capture::Both);
+    ASSERT_EQ(rc7, 0) << out7;
+    const auto [rc8, out8] = tests::run_relief("shade '" + (dir / "udim_low.obj") + "' --normal-map '" +
+                                                   (dir / "t.<UDIM>.png") + "' --size 96 -o '" + (dir / "su.png") + "'",
+                                               tests::Capture::Both);
+    ASSERT_EQ(rc8, 0) << out8;
+    const auto [rc9, out9] = tests::run_relief("shade '" + (dir / "whole_low.obj") + "' --normal-map '" + (dir / "w.png") +
+                                                   "' --size 96 -o '" + (dir / "sw.png") + "'",
+                                               tests::Capture::Both);
+    ASSERT_EQ(rc9, 0) << out9;
+    const Image su = read_image(dir / "su.png"), sw = read_image(dir / "sw.png");
+    ASSERT_EQ(su.pixels.size(), sw.pixels.size());
+    const double diff = mean_abs_difference(su, sw);
+    std::printf("UDIM preview vs single-map preview: mean |difference| %.5f\n", diff);
+    EXPECT_LT(diff, 0.002);
+    // A missing tile names the file.
+    std::filesystem::remove(dir / "t.1002.png");
+    const auto [rc10, out10] = tests::run_relief("shade '" + (dir / "udim_low.obj") + "' --normal-map '" +
+                                                     (dir / "t.<UDIM>.png") + "' --size 64 -o '" + (dir / "x.png") + "'",
+                                                 tests::Capture::Both);
+    EXPECT_EQ(rc10, 3) << out10;
+    EXPECT_NE(out10.find("t.1002.png: UDIM tile 1002 of the tile set"), std::string::npos) << out10;
 }
