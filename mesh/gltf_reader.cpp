@@ -136,6 +136,44 @@ bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, in
     return true;
 }
 
+// TinyGLTF converts `extras` and extension objects into its own values recursively, so a
+// file nested a hundred thousand levels deep would overflow the stack. glTF itself nests
+// fewer than ten levels (material, texture, extension, offset); anything deeper than
+// kMaxJsonDepth is refused before TinyGLTF sees it.
+constexpr int kMaxJsonDepth = 64;
+
+// The deepest nesting of arrays and objects in `json` (strings skipped), counting stops
+// one past kMaxJsonDepth.
+int json_depth(std::string_view json) {
+    int depth = 0, deepest = 0;
+    bool in_string = false;
+    for (std::size_t i = 0; i < json.size(); ++i) {
+        const char c = json[i];
+        if (in_string) {
+            if (c == '\\') ++i;
+            else if (c == '"') in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            deepest = std::max(deepest, ++depth);
+            if (deepest > kMaxJsonDepth) break;
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return deepest;
+}
+
+// The JSON of a .gltf file, or the JSON chunk of a .glb (its declared length clamped to the
+// file; TinyGLTF reports a lying length).
+std::string_view json_text(std::string_view bytes, bool binary) {
+    if (!binary) return bytes;
+    if (bytes.size() < 20) return {};
+    uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + 12, 4);
+    return bytes.substr(20, std::min<std::size_t>(length, bytes.size() - 20));
+}
+
 std::string one_line(std::string s) {
     while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
     std::replace(s.begin(), s.end(), '\n', ';');
@@ -182,6 +220,7 @@ private:
 
     const std::string& m_path;
     std::size_t m_file_size;
+    std::size_t m_bytes = 0;  // the file's bytes and its loaded buffers' (read())
     const MeshLoadOptions& m_opt;
     MeshLoadReport& m_rep;
     tinygltf::Model m_model;
@@ -264,11 +303,13 @@ std::vector<double> GltfReader::read_accessor(int index, const Role& role, std::
     if (role.normalized_required && a.componentType != kFloat && !a.normalized)
         fail_accessor(index, role, fmt::format("{} components must be normalized here", component_name(a.componentType)));
     if (a.count == 0) fail_accessor(index, role, "count is 0");
-    // Every element of a real mesh takes at least one byte of the file; more elements than
-    // that is a hostile count (an accessor without a buffer view is all zeros).
-    if (a.count > m_file_size + 64)
-        fail_accessor(index, role, fmt::format("claims {} elements, more than the file's {} bytes could describe",
-                                               a.count, m_file_size));
+    // Every element of a real mesh takes at least one byte of the file or its buffers (a
+    // vertex at least one of an index); more elements than that is a hostile count (an
+    // accessor without a buffer view is all zeros and would be allocated from the count).
+    if (a.count > m_bytes + 64)
+        fail_accessor(index, role, fmt::format("claims {} elements, more than the file and its buffers ({} bytes) "
+                                                           "could describe",
+                                               a.count, m_bytes));
     if (expect_count && a.count != expect_count)
         fail_accessor(index, role, fmt::format("has {} elements, but POSITION has {}", a.count, expect_count));
 
@@ -595,6 +636,10 @@ Mesh GltfReader::read(std::string_view bytes) {
     const std::string base = std::filesystem::path(m_path).parent_path().string();
     const bool binary = bytes.size() >= 4 && bytes.substr(0, 4) == "glTF";
     if (bytes.size() > std::numeric_limits<unsigned int>::max()) fail("is larger than 4 GB, which glTF does not allow");
+    if (json_depth(json_text(bytes, binary)) > kMaxJsonDepth)
+        fail(fmt::format("its JSON nests arrays and objects more than {} levels deep (glTF's own structure needs "
+                         "fewer than ten)",
+                         kMaxJsonDepth));
     bool ok = false;
     try {
         if (binary)
@@ -609,6 +654,8 @@ Mesh GltfReader::read(std::string_view bytes) {
     if (!ok)
         fail(fmt::format("not a valid {} file: {}", binary ? "GLB" : "glTF", err.empty() ? "parse error" : one_line(err)));
     if (!err.empty()) warn(one_line(err));
+    m_bytes = m_file_size;
+    for (const tinygltf::Buffer& b : m_model.buffers) m_bytes += b.data.size();
     check_extensions();
     collect_instances();
 

@@ -286,7 +286,7 @@ TEST(Gltf, BrokenFilesNameTheAccessor) {
         {"count_mismatch", [](GltfWriter& w) { w.json()["accessors"][2]["count"] = 3; },
          "accessor 2 (TEXCOORD_0 of mesh 'quad' primitive 0): has 3 elements, but POSITION has 4"},
         {"hostile_count", [](GltfWriter& w) { w.json()["accessors"][0]["count"] = 4000000000ull; w.json()["accessors"][0].erase("bufferView"); },
-         "accessor 0 (POSITION of mesh 'quad' primitive 0): claims 4000000000 elements, more than the file's"},
+         "accessor 0 (POSITION of mesh 'quad' primitive 0): claims 4000000000 elements, more than the file and its buffers"},
         {"bad_stride", [](GltfWriter& w) { w.json()["bufferViews"][1]["byteStride"] = 8; },
          "accessor 1 (NORMAL of mesh 'quad' primitive 0): buffer view 1 has byte stride 8; it must be a multiple of 4 in [12, 252]"},
         {"misaligned", [](GltfWriter& w) { w.json()["accessors"][0]["byteOffset"] = 2; },
@@ -340,10 +340,64 @@ TEST(Gltf, BrokenFilesNameTheAccessor) {
     std::ofstream(dir / "lying.glb", std::ios::binary).write(lying.data(), static_cast<std::streamsize>(lying.size()));
     EXPECT_NE(error_of([&] { load(dir / "lying.glb"); }).find("not a valid GLB file"), std::string::npos);
 
+    // Hostile files: JSON nested 100,000 deep in a node's extras (TinyGLTF would recurse
+    // into it until the stack overflows), as .gltf and as the JSON chunk of a .glb; a buffer
+    // that is a link to /dev/zero (would read forever); a GLB whose BIN chunk claims 2 GB; an
+    // indices accessor that does not exist (TinyGLTF's own check).
+    const std::vector<std::pair<std::string, std::string>> hostile = [&] {
+        GltfWriter h;
+        h.scene({h.node("quad_low", add_quad(h, "quad"))});
+        h.json()["nodes"][0]["extras"] = "DEEP";
+        h.write_gltf(dir / "deep.gltf", GltfWriter::Buffers::DataUri);
+        std::ifstream din(dir / "deep.gltf");
+        std::string text((std::istreambuf_iterator<char>(din)), {});
+        text.replace(text.find("\"DEEP\""), 6, std::string(100000, '[') + std::string(100000, ']'));
+        std::ofstream(dir / "deep.gltf") << text;
+        // A GLB of one JSON chunk (its buffer in a data: URI), padded to 4 bytes.
+        std::string json = text;
+        json.resize((json.size() + 3) / 4 * 4, ' ');
+        std::string glb = "glTF";
+        const uint32_t head[4] = {2, static_cast<uint32_t>(20 + json.size()), static_cast<uint32_t>(json.size()), 0x4E4F534A};
+        glb.append(reinterpret_cast<const char*>(head), sizeof head);
+        glb += json;
+        std::ofstream(dir / "deep.glb", std::ios::binary) << glb;
+
+        GltfWriter z;
+        z.scene({z.node("quad_low", add_quad(z, "quad"))});
+        z.write_gltf(dir / "zero.gltf");
+        std::filesystem::remove(dir / "zero.bin");
+        std::filesystem::create_symlink("/dev/zero", dir / "zero.bin");
+
+        std::string binlie = bytes;  // ok.glb: JSON chunk, then the BIN chunk's length
+        uint32_t json_len = 0;
+        std::memcpy(&json_len, &binlie[12], 4);
+        const uint32_t two_gb = 0x7ffffff0;
+        std::memcpy(&binlie[20 + json_len], &two_gb, 4);
+        std::ofstream(dir / "binlie.glb", std::ios::binary).write(binlie.data(), static_cast<std::streamsize>(binlie.size()));
+
+        GltfWriter m;
+        m.scene({m.node("quad_low", add_quad(m, "quad"))});
+        m.json()["meshes"][0]["primitives"][0]["indices"] = 40;
+        m.write_glb(dir / "noindices.glb");
+        const std::string deep = "its JSON nests arrays and objects more than 64 levels deep";
+        return std::vector<std::pair<std::string, std::string>>{
+            {dir / "deep.gltf", deep},
+            {dir / "deep.glb", deep},
+            {dir / "zero.gltf", "not a valid glTF file: File not found : zero.bin"},
+            {dir / "binlie.glb", "not a valid GLB file: BIN Chunk data length exceeds the GLB size"},
+            {dir / "noindices.glb", "not a valid GLB file: primitive indices accessor out of bounds"}};
+    }();
+    for (const auto& [path, expect] : hostile) {
+        const std::string msg = error_of([&] { load(path); });
+        EXPECT_EQ(msg.rfind(path + ": " + expect, 0), 0u) << msg;
+        all += " '" + path + "'";
+    }
+
     // `relief info` on all of them in one process: every file named, exit status 3.
     const auto [rc, out] = tests::run_relief("info" + all + " '" + (dir / "truncated.glb") + "'");
     EXPECT_EQ(rc, 3) << out;
     for (const Case& c : cases) EXPECT_NE(out.find(c.expect), std::string::npos) << c.name;
+    for (const auto& [path, expect] : hostile) EXPECT_NE(out.find(path + ": " + expect), std::string::npos) << out;
 }
 
 TEST(Gltf, InfoAndBakeOnGltfFilesAndTheBakeEqualsTheObjBake) {
@@ -379,4 +433,158 @@ TEST(Gltf, InfoAndBakeOnGltfFilesAndTheBakeEqualsTheObjBake) {
                                                tests::Capture::Both);
     EXPECT_EQ(rc2, 0) << out2;
     EXPECT_TRUE(std::filesystem::exists(dir / "n.png"));
+}
+
+TEST(Gltf, StoredTangentsAreTheBakesFrame) {
+    TempFolder dir("relief-gltf");
+    // The bumpy-sphere low poly stored twice: with its MikkTSpace tangents, and with tangents
+    // turned 90 degrees about the normal (T' = B, so B' = -T). Baked against the bumpy high
+    // poly, the second map must be the first expressed in the turned frame: x' = y, y' = -x.
+    const DemoAsset a = make_demo_asset("bumpy-sphere");
+    const Mesh low = make_uv_sphere(32, 16);
+    const std::vector<Tangent> mikk = compute_mikktspace_tangents(low);
+    std::vector<Tangent> turned(mikk.size());
+    for (std::size_t c = 0; c < mikk.size(); ++c) {
+        const Vec3 n = low.normal(c / 3, static_cast<int>(c % 3));
+        turned[c] = Tangent(mikk[c].w * glm::cross(n, Vec3(mikk[c])), mikk[c].w);
+    }
+    using Named = std::pair<const char*, const std::vector<Tangent>*>;
+    for (const auto& [name, tan] : {Named{"mikk", &mikk}, Named{"turned", &turned}}) {
+        GltfWriter w;
+        GltfMeshEncoding enc;
+        enc.tangents = tan;
+        w.scene({w.node("sphere_low", w.add_mesh(low, "sphere", enc))});
+        w.write_glb(dir / (std::string(name) + ".glb"));
+    }
+    const Mesh lm = load(dir / "mikk.glb"), lt = load(dir / "turned.glb");
+    ASSERT_EQ(lt.tangents.size(), 3 * lt.triangle_count());
+    BakeSettings s;
+    s.width = s.height = 64;
+    s.want_coverage = s.want_distance = s.want_object = false;
+    const BakeResult bm = bake_from_high(lm, nullptr, a.high, s), bt = bake_from_high(lt, nullptr, a.high, s);
+    ASSERT_EQ(bm.texel_state, bt.texel_state);
+    double worst = 0.0, tilt = 0.0;
+    std::size_t baked = 0;
+    for (std::size_t i = 0; i < bm.texel_state.size(); ++i) {
+        if (bm.texel_state[i] != TexelState::Baked) continue;
+        ++baked;
+        const float* m = &bm.tangent.pixels[3 * i];
+        const float* t = &bt.tangent.pixels[3 * i];
+        worst = std::max(worst, angle_deg(Vec3(t[0], t[1], t[2]), Vec3(m[1], -m[0], m[2])));
+        tilt = std::max(tilt, angle_deg(Vec3(m[0], m[1], m[2]), Vec3(0, 0, 1)));
+    }
+    EXPECT_GT(baked, 1000u);
+    // A bake that ignored the stored tangents would be off by about 1.4 x the tilt there.
+    EXPECT_GT(tilt, 5.0) << "the bumps tilt the normals, so the frames are told apart";
+    // Not exact: the bake interpolates T' = w N_k x T_k across a triangle, which is not
+    // w N x T of the interpolated N and T (second order in the normals' turn across a
+    // triangle, about 11 degrees here: measured 0.16 degrees at worst).
+    EXPECT_LT(worst, 0.3) << "the turned file's map is the MikkTSpace map in the turned frame";
+}
+
+TEST(Gltf, InfoAndBakeOnEveryFileOfTheSet) {
+    TempFolder dir("relief-gltf");
+    // The test set: a multi-node scene with transforms (and a mirror), a mesh with stored
+    // tangents (.glb), one without (data: URI), one with quantized attributes, and broken
+    // files. Each good file is baked against itself (flat hits, linear normals): every
+    // covered texel's tangent-space normal is +z, whatever the transforms and frames, so a
+    // wrong transform, winding or frame shows as a tilt. And `relief info` / `relief bake`
+    // on each: exit 0 and a map, or exit 3 naming the file and the accessor.
+    const Mesh sphere = make_uv_sphere(24, 12);
+    const std::vector<Tangent> tangents = compute_mikktspace_tangents(sphere);
+    std::vector<std::string> good;
+    {
+        GltfWriter w;
+        const int m = w.add_mesh(sphere, "sphere");
+        const int child = w.node("ball_low", m);
+        w.translate(child, DVec3(3, 0, 0));
+        w.scale(child, DVec3(0.5, 0.5, 0.5));
+        const int root = w.node("rig", m, {child});
+        w.rotate(root, glm::angleAxis(0.4, glm::normalize(DVec3(1, 1, 0))));
+        const int mirror = w.node("mirror_low", m);
+        w.scale(mirror, DVec3(-1, 1, 1));
+        w.translate(mirror, DVec3(0, 0, -4));
+        w.scene({root, mirror});
+        w.write_gltf(dir / "scene.gltf");
+        good.push_back(dir / "scene.gltf");
+    }
+    {
+        GltfWriter w;
+        GltfMeshEncoding enc;
+        enc.tangents = &tangents;
+        const int n = w.node("tangents_low", w.add_mesh(sphere, "sphere", enc));
+        w.rotate(n, glm::angleAxis(1.1, glm::normalize(DVec3(0, 1, 2))));
+        w.scene({n});
+        w.write_glb(dir / "tangents.glb");
+        good.push_back(dir / "tangents.glb");
+    }
+    {
+        GltfWriter w;
+        w.scene({w.node("plain_low", w.add_mesh(sphere, "sphere"))});
+        w.write_gltf(dir / "plain.gltf", GltfWriter::Buffers::DataUri);
+        good.push_back(dir / "plain.gltf");
+    }
+    {
+        GltfWriter w;
+        w.use_extension("KHR_mesh_quantization", true);
+        GltfMeshEncoding enc;
+        enc.quantize = true;
+        enc.position_scale = 10000.0;
+        enc.index_component = gl::kUShort;
+        const int n = w.node("quantized_low", w.add_mesh(sphere, "sphere", enc));
+        w.scale(n, DVec3(1e-4, 1e-4, 1e-4));
+        w.scene({n});
+        w.write_gltf(dir / "quantized.gltf");
+        good.push_back(dir / "quantized.gltf");
+    }
+    BakeSettings s;
+    s.width = s.height = 64;
+    s.refinement = HitRefinement::Flat;
+    s.want_coverage = s.want_distance = s.want_object = false;
+    for (const std::string& f : good) {
+        const Mesh m = load(f);
+        const BakeResult r = bake_from_high(m, nullptr, m, s);
+        double worst = 0.0;
+        std::size_t baked = 0;
+        for (std::size_t i = 0; i < r.texel_state.size(); ++i)
+            if (r.texel_state[i] == TexelState::Baked) {
+                ++baked;
+                const float* p = &r.tangent.pixels[3 * i];
+                worst = std::max(worst, angle_deg(Vec3(p[0], p[1], p[2]), Vec3(0, 0, 1)));
+            }
+        EXPECT_GT(baked, 1000u) << f;
+        // Quantized normals (8-bit) against the mesh's own: the same normals, the same frame.
+        EXPECT_LT(worst, 0.01) << f << ": a mesh baked against itself is flat in its own frames";
+    }
+
+    std::string all;
+    for (const std::string& f : good) all += " '" + f + "'";
+    const auto [rc, out] = tests::run_relief("info" + all, tests::Capture::Both);
+    EXPECT_EQ(rc, 0) << out;
+    for (const char* name : {"rig", "ball_low", "mirror_low", "tangents_low", "plain_low", "quantized_low"})
+        EXPECT_NE(out.find(name), std::string::npos) << name << " in\n" << out;
+    for (const std::string& f : good) {
+        const std::string png = f + ".png";
+        const auto [brc, bout] = tests::run_relief("bake '" + f + "' --high '" + f + "' -o '" + png + "' --size 32 -q",
+                                                   tests::Capture::Both);
+        EXPECT_EQ(brc, 0) << f << ": " << bout;
+        EXPECT_TRUE(std::filesystem::exists(png)) << png;
+    }
+
+    // Broken: a bake of a low poly, or against a high poly, that names a missing accessor
+    // stops with exit 3 and the file and accessor named, and writes nothing.
+    GltfWriter w;
+    w.scene({w.node("quad_low", add_quad(w, "quad"))});
+    w.json()["meshes"][0]["primitives"][0]["indices"] = w.accessor({0, 1, 7}, 1, gl::kUShort);
+    w.write_glb(dir / "broken.glb");
+    const std::string broken = dir / "broken.glb";
+    for (const std::string& args : {"bake '" + broken + "' --high '" + good[0] + "'", "bake '" + good[0] + "' --high '" + broken + "'"}) {
+        const auto [brc, bout] = tests::run_relief(args + " -o '" + (dir / "broken.png") + "' --size 32");
+        EXPECT_EQ(brc, 3) << bout;
+        EXPECT_NE(bout.find(broken + ": accessor 4 (indices of mesh 'quad' primitive 0): index 7 at element 2 is out of "
+                                     "range (POSITION has 4 vertices)"),
+                  std::string::npos)
+            << bout;
+        EXPECT_FALSE(std::filesystem::exists(dir / "broken.png"));
+    }
 }
