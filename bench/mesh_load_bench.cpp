@@ -8,7 +8,10 @@
 //   BM_LoadObj/T      load_mesh on the OBJ file: read + parse + checks, T threads;
 //   BM_LoadPly/T      load_mesh on the binary PLY file, T threads.
 // Every benchmark reports bytes/s of the file it reads, so serial and parallel, and PLY
-// against the plain read, are ratios measured in the same run. Linked with the relief
+// against the plain read, are ratios measured in the same run. The CPU column of the
+// parsers is the whole process's (every thread), so on a machine too busy for a second
+// thread to help the wall clock, CPU/2 against CPU/1 still shows what the parallel
+// parse costs in extra work (its counting pass). Linked with the relief
 // executable's memory policy (cli/huge_pages.cpp), as relief loads meshes.
 #include "mesh/load.h"
 #include "mesh/sculpt_asset.h"
@@ -102,7 +105,7 @@ void BM_ParseObj(benchmark::State& state) {
     set_bytes(state, f.obj_text.size());
     state.counters["triangles"] = static_cast<double>(f.triangles);
 }
-BENCHMARK(BM_ParseObj)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ParseObj)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_Load(benchmark::State& state, bool ply) {
     const SculptFiles& f = SculptFiles::get();
@@ -117,7 +120,7 @@ void BM_Load(benchmark::State& state, bool ply) {
 }
 void BM_LoadObj(benchmark::State& state) { BM_Load(state, false); }
 void BM_LoadPly(benchmark::State& state) { BM_Load(state, true); }
-BENCHMARK(BM_LoadObj)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_LoadPly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LoadObj)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_LoadPly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace

@@ -288,6 +288,12 @@ TEST(PartsCommand, SeveralHighsMatchByNameAndUdimThroughTheCommandLine) {
     // Two parts: the bolt's rays reach the plate's neighbour only without --match-by-name.
     const TwoParts p;
     write_obj(dir / "parts_low.obj", p.low);  // OBJ keeps the objects: o plate_low / o bolt_low
+    const auto [rc0, out0] = tests::run_relief("info '" + (dir / "parts_low.obj") + "'", tests::Capture::Both);
+    EXPECT_EQ(rc0, 0) << out0;
+    const std::vector<std::size_t> per_part = p.low.objects.counts(p.low.triangle_count());
+    EXPECT_NE(out0.find(fmt::format("objects      plate_low ({}), bolt_low ({})", per_part[0], per_part[1])),
+              std::string::npos)
+        << out0;
     Mesh plate = square("x", -1, 1, -1, 1, 0, 32, Vec3(0, 0, 1));
     Mesh bolt = square("x", -0.25, 0.25, -0.25, 0.25, 0.05, 8, Vec3(0.4f, 0, 1));
     plate.objects = bolt.objects = {};
