@@ -25,20 +25,9 @@ case "$target" in
     "$out/fuzz_mesh" -max_total_time="$secs" -max_len=65536 -rss_limit_mb=4096 "$out/corpus-$target"
     ;;
   gltf)
-    # Seed: a quad (POSITION, TEXCOORD_0, 16-bit indices) with its buffer in a data: URI;
-    # the fuzzer mutates the JSON (and the GLB it finds by flipping the magic).
-    cat > "$out/corpus-$target/quad.gltf" <<'JSON'
-{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
- "nodes":[{"name":"quad_low","mesh":0,"translation":[1,0,0]}],
- "meshes":[{"name":"quad","primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1},"indices":2,"material":0}]}],
- "materials":[{"name":"steel"}],
- "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
-  {"bufferView":1,"componentType":5126,"count":4,"type":"VEC2"},
-  {"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"}],
- "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":32},
-  {"buffer":0,"byteOffset":80,"byteLength":12}],
- "buffers":[{"byteLength":94,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAACAPwAAgD8AAAAAAAAAAAAAgD8AAAAAAAAAAAAAgD8AAIA/AACAPwAAgD8AAAAAAAAAAAAAAAAAAAEAAgAAAAIAAwAAAA=="}]}
-JSON
+    # Seeds: fuzz/corpus/fuzz_gltf/ (a quad with POSITION, TEXCOORD_0, 16-bit indices and a
+    # material, as .gltf with a data: URI and as .glb).
+    cp fuzz/corpus/fuzz_gltf/* "$out/corpus-$target/"
     clang++ "${flags[@]}" fuzz/fuzz_gltf.cpp "${sources[@]}" "$out/tinygltf_impl.o" \
       -lOpenMeshCore -lfmt -ltbb -o "$out/fuzz_gltf"
     "$out/fuzz_gltf" -max_total_time="$secs" -max_len=65536 -rss_limit_mb=4096 "$out/corpus-$target"
