@@ -254,7 +254,10 @@ BatchReport run_batch(const Manifest& m, const BatchOptions& o) {
                 ctx.stop = o.stop;
                 ctx.job_key = out.key;
                 try {
-                    out.result = run(bj.job, ctx);
+                    // Isolated: while this job waits inside one of its own parallel loops, its
+                    // thread must not pick up another job of the batch, which might wait for
+                    // a cache entry this very job is still making (a deadlock).
+                    tbb::this_task_arena::isolate([&] { out.result = run(bj.job, ctx); });
                     out.status = JobStatus::Done;
                     out.reason = why;
                 } catch (const Error& e) {
@@ -292,6 +295,12 @@ BatchReport run_batch(const Manifest& m, const BatchOptions& o) {
             if (waiting[s] == 0) group.run([&run_one, s] { run_one(s); });
         group.wait();
     });
+    // Jobs still waiting read each other's outputs in a circle: none can go first.
+    for (int s = 0; s < n; ++s)
+        if (waiting[s] > 0) {
+            report.jobs[s].status = JobStatus::NotRun;
+            report.jobs[s].reason = "its inputs and outputs form a cycle with other jobs of the manifest";
+        }
     report.cache = cache.stats();
     report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return report;

@@ -7,7 +7,7 @@ namespace relief::jobs {
 
 void check_stop(const JobContext& ctx) {
     if (ctx.stop && ctx.stop->load(std::memory_order_relaxed))
-        throw Error("interrupted", ErrorKind::Internal);
+        throw Error("interrupted", ErrorKind::Cancelled);
 }
 
 std::string group_digits(int64_t v) {

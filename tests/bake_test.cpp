@@ -15,6 +15,7 @@
 #include "mesh/load.h"
 #include "mesh/tangent_frames.h"
 #include "tests/support/run_command.h"
+#include "tests/support/temp_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -66,6 +67,30 @@ const DemoAsset& asset(const std::string& name) {
     auto& slot = cache[name];
     if (!slot) slot = std::make_unique<DemoAsset>(make_demo_asset(name));
     return *slot;
+}
+
+// Texel centres of a size x size map inside at least one of the mesh's (closed) UV
+// triangles, counted here from the UV layout (not by the baker's rasterizer): the texels a
+// bake must cover. On the UV sphere no centre lies on an island's outline.
+int64_t covered_texel_centres(const Mesh& m, int size) {
+    std::vector<char> hit(std::size_t(size) * size, 0);
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+        const DVec2 a(m.uv(t, 0)), b(m.uv(t, 1)), c(m.uv(t, 2));
+        const double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        if (area == 0) continue;
+        const double lo_u = std::min({a.x, b.x, c.x}), hi_u = std::max({a.x, b.x, c.x});
+        const double lo_v = std::min({a.y, b.y, c.y}), hi_v = std::max({a.y, b.y, c.y});
+        for (int y = std::max(0, int((1 - hi_v) * size) - 1); y < std::min(size, int((1 - lo_v) * size) + 1); ++y)
+            for (int x = std::max(0, int(lo_u * size) - 1); x < std::min(size, int(hi_u * size) + 1); ++x) {
+                const DVec2 p((x + 0.5) / size, 1.0 - (y + 0.5) / size);
+                const double w1 = ((p.x - a.x) * (c.y - a.y) - (p.y - a.y) * (c.x - a.x)) / area;
+                const double w2 = ((b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x)) / area;
+                if (w1 >= 0 && w2 >= 0 && w1 + w2 <= 1) hit[std::size_t(y) * size + x] = 1;
+            }
+    }
+    int64_t n = 0;
+    for (char h : hit) n += h;
+    return n;
 }
 
 // What a shader reconstructs from a stored tangent-space value v at the texel's own
@@ -142,28 +167,7 @@ Accuracy measure(const DemoAsset& a, BakeSettings s) {
 
 // ---- files and the command ----------------------------------------------------------------
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        path = fs::temp_directory_path() / ("relief-bake-test-" + std::to_string(::getpid()) + "-" +
-                                            std::to_string(counter()++));
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string operator/(const std::string& name) const { return (path / name).string(); }
-    static int& counter() {
-        static int c = 0;
-        return c;
-    }
-    std::size_t file_count() const {
-        std::size_t n = 0;
-        for ([[maybe_unused]] const auto& e : fs::directory_iterator(path)) ++n;
-        return n;
-    }
-};
+using relief::tests::TempDir;  // a unique directory per object (tests/support/temp_dir.h)
 
 // `relief bake args`: exit status, stdout and stderr.
 std::pair<int, std::string> run(const std::string& args) { return tests::run_relief("bake " + args, tests::Capture::Both); }
@@ -207,7 +211,7 @@ TEST(RayBake, BumpySphereMikkTSpaceAt512) {
     EXPECT_EQ(pn.reference_misses, 0);
     EXPECT_EQ(pn.stats.sample_misses, 0);
     EXPECT_EQ(pn.stats.refine_fallbacks, 0);
-    EXPECT_EQ(pn.tangent.n, 246784);  // covered texels of the UV sphere at 512^2
+    EXPECT_EQ(pn.tangent.n, covered_texel_centres(asset("bumpy-sphere").low, 512));
     // Issue 3: mean <= 0.12, p99 <= 0.5 degrees (Blender 3.4: 0.106 / 0.46). Measured:
     // pn 0.0014 / 0.0072 / max 0.0231, flat 0.0111 / 0.0309 / 0.0461.
     EXPECT_LT(pn.tangent.mean, 0.0017);
@@ -403,7 +407,7 @@ TEST(RayBake, SupersamplingCageAndBackfaces) {
             EXPECT_EQ(nine.coverage.pixels[i], 1.0f) << x << "," << y;
             ++full;
         }
-    EXPECT_GT(full, 13500);  // measured 13,860
+    EXPECT_EQ(full, (119 - 9) * (127 - 1));  // every texel of the window: no texel missed or uncovered
     std::printf("3x3 samples vs 1: worst difference %.3f deg\n", worst);
     EXPECT_LT(worst, 0.07);  // measured 0.051: the box filter over a texel of a smooth sphere
 
@@ -421,7 +425,7 @@ TEST(RayBake, SupersamplingCageAndBackfaces) {
         worst_cage = std::max(worst_cage, angle_deg(Vec3(p[0], p[1], p[2]), Vec3(q[0], q[1], q[2])));
     }
     std::printf("cage vs auto-cage: worst difference %.6f deg\n", worst_cage);
-    EXPECT_LT(worst_cage, 0.001);
+    EXPECT_LT(worst_cage, 5e-5);  // measured 6e-6 deg (8x): the cage's and the auto-cage's rays land ~1e-7 apart
 
     // Inside-out high poly: only back faces on every segment; they are used, and counted.
     Mesh flipped = a.high;
@@ -677,9 +681,12 @@ TEST(BakeCommand, WritesTheRequestedMapsAndASummary) {
     EXPECT_EQ(h.width, 64);
     EXPECT_EQ(h.height, 32);
     const Vec3 want = glm::normalize(Vec3(-0.125f, 0.0f, 1.0f));
+    // The 16-bit PNG's rounding of the heights x / 64 is all that remains: measured 1.1e-4 deg
+    // (docs/maps.md, PlaneIsExactToTheBorder: 1.2e-4); bound 5e-4 here and below (4.5x).
+    constexpr double kOwnSize = 5e-4;
     for (int x = 0; x < 64; x += 5) {
         const Vec3 got = decode_normal(NormalEncoding::Rgb, true, h.texel(x, 16));
-        EXPECT_LT(angle_deg(got, want), 0.01) << x;
+        EXPECT_LT(angle_deg(got, want), kOwnSize) << x;
     }
     EXPECT_TRUE(fs::exists(hdir / "h_cosine.exr"));
     EXPECT_NE(h.attribute(kMetaOptions).find("source-size=64x32 size=64x32 resample=none"), std::string::npos)
@@ -692,6 +699,8 @@ TEST(BakeCommand, WritesTheRequestedMapsAndASummary) {
         EXPECT_EQ(rc4, 0) << text4;
         const Image r = read_image(hdir / "r.exr");
         EXPECT_EQ(std::to_string(r.width) + "x" + std::to_string(r.height), size);
+        // Resampled: measured max 0.0059 (128x64, 100x7) and 0.0029 deg (32x16), the float
+        // arithmetic of OIIO's warp on the 16-bit heights; bound 0.01 (1.7x).
         for (int y = 0; y < r.height; ++y)
             for (int x = 0; x < r.width; ++x) {
                 const Vec3 got = decode_normal(NormalEncoding::Rgb, true, r.texel(x, y));
@@ -716,19 +725,19 @@ TEST(BakeCommand, WritesTheRequestedMapsAndASummary) {
     EXPECT_NE(text5.find("--scale 8 texels from"), std::string::npos) << text5;
     const Image t = read_image(hdir / "t.exr");
     for (int x = 0; x < 64; x += 7)
-        EXPECT_LT(angle_deg(decode_normal(NormalEncoding::Rgb, true, t.texel(x, 16)), want), 0.01) << x;
+        EXPECT_LT(angle_deg(decode_normal(NormalEncoding::Rgb, true, t.texel(x, 16)), want), kOwnSize) << x;
     const auto [rc6, text6] = run("--height " + hdir / "tagged.png" + " --scale 16 -o " + hdir / "t16.exr" +
                                   " --depth float");
     EXPECT_EQ(rc6, 0) << text6;
     const Vec3 want16 = glm::normalize(Vec3(-0.25f, 0.0f, 1.0f));
     EXPECT_LT(angle_deg(decode_normal(NormalEncoding::Rgb, true, read_image(hdir / "t16.exr").texel(30, 16)), want16),
-              0.01);
+              2 * kOwnSize);  // twice the slope: twice the heights' rounding
     const auto [rc7, text7] = run("--height " + hdir / "ramp.png" + " -o " + hdir / "u.exr" + " --depth float");
     EXPECT_EQ(rc7, 0) << text7;
     EXPECT_NE(text7.find("--scale 1 (a stored 1.0 is one texel high)"), std::string::npos) << text7;
     const Vec3 want1 = glm::normalize(Vec3(-1.0f / 64, 0.0f, 1.0f));
     EXPECT_LT(angle_deg(decode_normal(NormalEncoding::Rgb, true, read_image(hdir / "u.exr").texel(30, 16)), want1),
-              0.01);
+              kOwnSize);
 
     // --alpha: a coverage channel, 1 inside the island, 0 in the padding (EXR keeps it as is).
     const auto [rc3, text3] = run(in / "low.obj" + " --high " + in / "high.ply" + " -o " + out / "a.exr" +

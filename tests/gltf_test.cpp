@@ -24,7 +24,7 @@ using relief::tests::error_of;
 using relief::tests::GltfMeshEncoding;
 using relief::tests::GltfPrimitive;
 using relief::tests::GltfWriter;
-using relief::tests::TempFolder;
+using relief::tests::TempDir;
 namespace gl = relief::tests::gltf;
 
 namespace {
@@ -57,7 +57,7 @@ double max_angle(const Vec3& a, const Vec3& b) { return angle_deg(a, b); }
 }  // namespace
 
 TEST(Gltf, SceneWithNodeTransformsNamesAndMaterials) {
-    TempFolder dir("relief-gltf");
+    TempDir dir("gltf");
     GltfWriter w;
     const int steel = w.material("steel");
     const int rubber = w.material("rubber");
@@ -117,7 +117,7 @@ TEST(Gltf, SceneWithNodeTransformsNamesAndMaterials) {
 }
 
 TEST(Gltf, StoredMikkTSpaceTangentsAgreeWithReliefsMikkTSpace) {
-    TempFolder dir("relief-gltf");
+    TempDir dir("gltf");
     // A UV sphere with its MikkTSpace tangents stored (as an exporter writes them), placed by
     // a rotated, scaled node: the loaded tangents must be what relief's MikkTSpace computes
     // on the loaded (transformed) mesh.
@@ -174,7 +174,7 @@ TEST(Gltf, StoredMikkTSpaceTangentsAgreeWithReliefsMikkTSpace) {
 }
 
 TEST(Gltf, QuantizedAttributesSparseAccessorsAndIndexWidths) {
-    TempFolder dir("relief-gltf");
+    TempDir dir("gltf");
     const Mesh plane = make_plane(4);
     // KHR_mesh_quantization: SHORT positions (x 1000, the node scales back), normalized BYTE
     // normals, normalized USHORT UVs.
@@ -243,7 +243,7 @@ TEST(Gltf, QuantizedAttributesSparseAccessorsAndIndexWidths) {
 }
 
 TEST(Gltf, ExternalEmbeddedAndBinaryBuffersGiveTheSameMesh) {
-    TempFolder dir("relief-gltf");
+    TempDir dir("gltf");
     const Mesh torus = make_torus(16, 8, 1.0, 0.35);
     GltfWriter w;
     w.scene({w.node("torus_high", w.add_mesh(torus, "torus"))});
@@ -265,7 +265,7 @@ TEST(Gltf, ExternalEmbeddedAndBinaryBuffersGiveTheSameMesh) {
 }
 
 TEST(Gltf, BrokenFilesNameTheAccessor) {
-    TempFolder dir("relief-gltf");
+    TempDir dir("gltf");
     struct Case {
         const char* name;
         std::function<void(GltfWriter&)> breaks;
@@ -401,7 +401,7 @@ TEST(Gltf, BrokenFilesNameTheAccessor) {
 }
 
 TEST(Gltf, InfoAndBakeOnGltfFilesAndTheBakeEqualsTheObjBake) {
-    TempFolder dir("relief-gltf");
+    TempDir dir("gltf");
     // The bumpy-sphere low poly with dyadic UVs (segments and rings powers of two, so
     // 1 - (1 - v) is exact) as glTF without tangents, and as OBJ: the same bake.
     Mesh low = make_uv_sphere(32, 16);
@@ -436,7 +436,7 @@ TEST(Gltf, InfoAndBakeOnGltfFilesAndTheBakeEqualsTheObjBake) {
 }
 
 TEST(Gltf, StoredTangentsAreTheBakesFrame) {
-    TempFolder dir("relief-gltf");
+    TempDir dir("gltf");
     // The bumpy-sphere low poly stored twice: with its MikkTSpace tangents, and with tangents
     // turned 90 degrees about the normal (T' = B, so B' = -T). Baked against the bumpy high
     // poly, the second map must be the first expressed in the turned frame: x' = y, y' = -x.
@@ -483,7 +483,7 @@ TEST(Gltf, StoredTangentsAreTheBakesFrame) {
 }
 
 TEST(Gltf, InfoAndBakeOnEveryFileOfTheSet) {
-    TempFolder dir("relief-gltf");
+    TempDir dir("gltf");
     // The test set: a multi-node scene with transforms (and a mirror), a mesh with stored
     // tangents (.glb), one without (data: URI), one with quantized attributes, and broken
     // files. Each good file is baked against itself (flat hits, linear normals): every

@@ -27,7 +27,7 @@
 
 using namespace relief;
 using relief::tests::error_of;
-using relief::tests::TempFolder;
+using relief::tests::TempDir;
 
 namespace {
 
@@ -137,7 +137,7 @@ TEST(MatchByName, UnmatchedPartsAreReportedAndNoMatchAtAllIsAnError) {
 }
 
 TEST(SeveralHighPolys, FilesAndFoldersMergeIntoOneMeshWithAnObjectPerFile) {
-    TempFolder dir("relief-parts");
+    TempDir dir("parts");
     const TwoParts p;
     std::filesystem::create_directories(dir.path() / "high");
     Mesh plate = square("ignored", -1, 1, -1, 1, 0, 32, Vec3(0, 0, 1));
@@ -239,7 +239,7 @@ TEST(Udim, ALowPolyOverThreeTilesBakesThreeMapsEqualToEachTileMovedIntoTheUnitSq
     EXPECT_EQ(baked, 3);
 
     // relief info lists the tiles with their coverage.
-    TempFolder dir("relief-udim");
+    TempDir dir("udim");
     write_obj(dir / "udim_low.obj", low);
     const MeshInfo info = analyze_mesh(load_mesh(dir / "udim_low.obj"), 128);
     ASSERT_EQ(info.udim_tiles.size(), 3u);
@@ -284,7 +284,7 @@ double mean_abs_difference(const Image& a, const Image& b) {
 }  // namespace
 
 TEST(PartsCommand, SeveralHighsMatchByNameAndUdimThroughTheCommandLine) {
-    TempFolder dir("relief-parts-cli");
+    TempDir dir("parts-cli");
     // Two parts: the bolt's rays reach the plate's neighbour only without --match-by-name.
     const TwoParts p;
     write_obj(dir / "parts_low.obj", p.low);  // OBJ keeps the objects: o plate_low / o bolt_low
