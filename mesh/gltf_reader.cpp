@@ -18,6 +18,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "mesh/load.h"
 #include "mesh/tangent_frames.h"
 
@@ -315,6 +316,10 @@ std::vector<double> GltfReader::read_accessor(int index, const Role& role, std::
 
     const std::size_t csize = static_cast<std::size_t>(component_size(a.componentType));
     const std::size_t elem = csize * static_cast<std::size_t>(comps);
+    // Read as doubles (8 bytes per component, whatever the file stores): checked against the
+    // memory budget first.
+    check_memory_budget(mul_sat(a.count, 8 * static_cast<uint64_t>(comps)),
+                        fmt::format("{}: accessor {} ({})", m_path, index, role.what));
     std::vector<double> out(a.count * static_cast<std::size_t>(comps), 0.0);
     if (a.bufferView >= 0) {
         if (a.byteOffset % csize != 0)

@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "core/parallel.h"
 #include "mesh/load.h"
 
@@ -900,6 +901,12 @@ Mesh parse_obj(std::string_view text, const std::string& name, const MeshLoadOpt
             total.vn += c.counted.vn;
             total.tri += c.counted.tri;
         }
+        // The arrays' bytes, known exactly now, against the memory budget before allocating:
+        // a face line of one-digit corners turns 2 bytes of text into 12-40 bytes of arrays.
+        const uint64_t per_tri = 3 * 4 * (1 + (total.vt ? 1 : 0) + (total.vn ? 1 : 0)) + 4;
+        check_memory_budget(add_sat(add_sat(mul_sat(total.v + total.vn, 12), mul_sat(total.vt, 8)),
+                                    mul_sat(total.tri, per_tri)),
+                            fmt::format("{}: reading {} vertices and {} triangles", name, total.v, total.tri));
         a.v.resize(total.v);
         a.vt.resize(total.vt);
         a.vn.resize(total.vn);

@@ -5,6 +5,7 @@
 // `relief bake` on them, and a glTF bake equal to the bake of the same geometry as OBJ.
 #include "bake/ray_bake.h"
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "mesh/assets.h"
 #include "mesh/load.h"
 #include "mesh/tangent_frames.h"
@@ -587,4 +588,37 @@ TEST(Gltf, InfoAndBakeOnEveryFileOfTheSet) {
             << bout;
         EXPECT_FALSE(std::filesystem::exists(dir / "broken.png"));
     }
+}
+
+TEST(MeshMemoryBudget, ObjArraysAndGltfAccessorsAreCheckedBeforeTheyAreAllocated) {
+    // A 1 MiB budget (main's --max-memory): 100,000 one-digit triangles (800 KB of text,
+    // 1.6 MB of arrays) and a 200,000-vertex glTF POSITION (4.8 MB as doubles) are refused
+    // with what they need; under the default budget both load.
+    TempDir dir("gltf");
+    std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    for (int i = 0; i < 100000; ++i) text += "f 1 2 3\n";
+    std::ofstream(dir / "many.obj") << text;
+    std::vector<double> pos(3 * 200000, 0.0), idx{0, 1, 2};
+    pos[3] = pos[7] = 1.0;
+    GltfWriter w;
+    GltfPrimitive p;
+    p.attributes["POSITION"] = w.accessor(pos, 3);
+    p.indices = w.accessor(idx, 1, gl::kUShort);
+    w.scene({w.node("big", w.mesh("big", {p}))});
+    w.write_glb(dir / "big.glb");
+
+    MeshLoadOptions o;
+    o.nthreads = 2;
+    o.obj_chunk_bytes = 64 * 1024;  // several chunks: the counted path
+    EXPECT_EQ(load(dir / "many.obj", o).triangle_count(), 100000u);
+    EXPECT_EQ(load(dir / "big.glb").triangle_count(), 1u);
+    set_memory_budget(1ull << 20);
+    const std::string obj_msg = error_of([&] { load(dir / "many.obj", o); });
+    const std::string gltf_msg = error_of([&] { load(dir / "big.glb"); });
+    set_memory_budget(0);
+    EXPECT_EQ(obj_msg.rfind(dir / "many.obj" + ": reading 3 vertices and 100000 triangles needs about 2 MiB of memory", 0), 0u)
+        << obj_msg;
+    EXPECT_NE(obj_msg.find("more than the budget of 1 MiB"), std::string::npos) << obj_msg;
+    EXPECT_EQ(gltf_msg.rfind(dir / "big.glb" + ": accessor 0 (POSITION of mesh 'big' primitive 0) needs about 5 MiB of memory", 0), 0u)
+        << gltf_msg;
 }
