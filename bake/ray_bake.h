@@ -17,8 +17,8 @@
 //      used (counted in BakeStats::backface_hits) so inside-out or mixed-winding high polys
 //      still bake.
 //   4. Normal. The high poly's shading normal at the hit: with refinement Flat, the hit on
-//      the flat triangle and its linearly interpolated vertex normals (what Blender does);
-//      with PN (default), the hit moved onto the PN-triangle patch of the high triangle
+//      the flat triangle and its linearly interpolated vertex normals (what Blender does;
+//      the default); with PN, the hit moved onto the PN-triangle patch of the high triangle
 //      (bake/pn_patch.h) and the patch's own surface normal there; PNQuadratic takes PN's
 //      quadratic normal field at that point instead.
 //   5. Frame. Object space: that normal. Tangent space (MikkTSpace): v = [T B N]^-1 n_high,
