@@ -33,7 +33,8 @@ struct MeshInfo {
     };
     std::vector<NameCount> objects, groups, materials;
     bool has_tangents = false;          ///< the file stores tangent frames (glTF TANGENT)
-    /// UDIM tiles (mesh/udim.h) when the UVs leave [0,1]^2 or tile 1001 only: per tile its
+    /// UDIM tiles (mesh/udim.h) when the UVs lie in more tiles than 1001 (empty when all
+    /// are in [0,1]^2): per tile its
     /// triangles, the fraction of the tile covered and of covered texels covered twice
     /// (same grid as uv_coverage).
     struct Tile {

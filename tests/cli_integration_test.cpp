@@ -92,6 +92,12 @@ bool has_type(const json& v, const std::string& type) {
     if (type == "number") return v.is_number();
     if (type == "boolean") return v.is_boolean();
     if (type == "object") return v.is_object();
+    if (type == "object[]") {
+        if (!v.is_array()) return false;
+        for (const json& e : v)
+            if (!e.is_object()) return false;
+        return true;
+    }
     if (type == "number[3]") return numbers(3);
     if (type == "integer[2]") return numbers(2) && v[0].is_number_integer() && v[1].is_number_integer();
     if (type == "string[]") {
