@@ -19,6 +19,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <memory>
 
 using namespace relief;
 using namespace relief::tests;
@@ -44,8 +45,9 @@ struct DemoMaps {
 };
 
 const DemoMaps& demo_maps() {
-    static DemoMaps* m = [] {
-        auto* d = new DemoMaps;
+    // A static object, not a leaked pointer: its folder is removed when the process ends.
+    static const std::unique_ptr<DemoMaps> m = [] {
+        auto d = std::make_unique<DemoMaps>();
         const Image plane = plane_relief_normals(512);
         d->plane8 = d->dir / "plane8.png";
         d->plane16 = d->dir / "plane16.png";
@@ -357,9 +359,9 @@ namespace {
 
 // The 2048^2 plane relief as a 16-bit PNG, made once.
 const std::string& big_map() {
-    static Scratch* dir = new Scratch;
+    static const Scratch dir;  // a static object: removed when the process ends
     static const std::string path = [] {
-        const std::string p = *dir / "plane2048.png";
+        const std::string p = dir / "plane2048.png";
         write_normal_map(p, plane_relief_normals(2048), PixelType::UInt16);
         return p;
     }();
