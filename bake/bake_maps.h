@@ -15,11 +15,23 @@
 //               the outward normal, world units, float (EXR whatever -o is)
 //   mask        OUT_mask.png: 8-bit, 255 = baked, 128 = covered but every ray missed (filled
 //               by padding), 0 = outside every UV island
+// and from the secondary rays and per-hit fields of a ray bake (docs/maps.md defines each):
+//   ao              OUT_ao.EXT: ambient occlusion, 1 channel, 1 = unoccluded, linear
+//   bent-normal     OUT_bent-normal.EXT: tangent-space rgb bent normals (frame and green of -o)
+//   thickness       OUT_thickness.EXT: 1 channel, mean depth through the object / distance
+//   curvature       OUT_curvature.EXT: 1 channel, 0.5 + 0.5 clamp(H * scale), H mean curvature
+//   position        OUT_position.EXT: rgb, the hit point normalized to the high poly's box
+//   world-position  OUT_world-position.exr: rgb float, the hit point in world units
+//   world-normal    OUT_world-normal.EXT: rgb, the high poly's normal in world (= object) space
+//   ids             OUT_ids.EXT: rgb flat colours, one per name (bake/id_colors.h)
 #include "bake/map_metadata.h"
 #include "bake/padding.h"
 #include "core/image.h"
 #include "core/image_io.h"
 
+#include "core/math.h"
+
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -27,7 +39,10 @@
 
 namespace relief {
 
-enum class BakeMap { Normal, Object, Polar, Octahedral, Cosine, Height, Mask };
+enum class BakeMap {
+    Normal, Object, Polar, Octahedral, Cosine, Height, Mask,
+    Ao, BentNormal, Thickness, Curvature, Position, WorldPosition, WorldNormal, Ids
+};
 std::string_view to_string(BakeMap m);
 std::optional<BakeMap> parse_bake_map(std::string_view s);
 std::vector<BakeMap> all_bake_maps();
@@ -38,7 +53,8 @@ std::string bake_map_names();  ///< "normal, object, ..." for messages
 std::vector<BakeMap> parse_bake_map_list(std::string_view list);
 
 /// Where a map is written, given the -o path: the path itself for Normal, otherwise
-/// "<dir>/<stem>_<name><ext>" with ext = the -o extension, .exr for Height, .png for Mask.
+/// "<dir>/<stem>_<name><ext>" with ext = the -o extension, .exr for Height and WorldPosition,
+/// .png for Mask.
 std::string bake_map_path(const std::string& main_path, BakeMap map);
 
 /// Raw per-texel fields the maps are made from. Vectors are unit length (or zero where
@@ -52,6 +68,11 @@ struct BakeFields {
     std::vector<uint8_t> known;    ///< width * height, 1 = baked (empty = all baked)
     std::vector<uint8_t> state;    ///< width * height: 0 outside, 1 missed, 2 baked (may be empty)
     NormalMapInfo tangent_info;    ///< frame and green of `tangent`
+    // From a ray bake's secondary rays and hits (BakeResult's fields of the same names; each
+    // may be empty).
+    Image ao, bent, thickness, curvature, position, ids;
+    Bounds3 high_bounds;                ///< the position map's box
+    std::vector<std::string> id_names;  ///< the name of each ID in `ids`
 };
 
 struct MapWriteOptions {
@@ -63,6 +84,14 @@ struct MapWriteOptions {
     std::string options_text;   ///< stored as relief:options (the bake's settings)
     std::string job_key;        ///< stored as relief:job-key when not empty (jobs/job_key.h)
     int nthreads = 0;
+    /// curvature: value = 0.5 + 0.5 clamp(H * scale), scale in world units (> 0).
+    double curvature_scale = 1.0;
+    /// PNG: zlib level 0..9 (-1: OpenImageIO's default, 6) and libpng row filters ("png:filter"
+    /// bit set, -1: libpng's adaptive choice). docs/bake.md has the measured trade-off.
+    int png_compression = 1;
+    int png_filter = 32;
+    /// Extra metadata per map (each map's own settings: AO rays and distance, ...).
+    std::map<BakeMap, std::map<std::string, std::string>> map_attributes;
 };
 
 /// Which maps need which fields; throws relief::Error (Usage) when a requested map needs a

@@ -281,4 +281,75 @@ void EmbreeScene::intersect(std::span<const SceneRay> rays, std::span<SceneHit> 
     }
 }
 
+
+void EmbreeScene::occluded(std::span<const SceneRay> rays, std::span<uint8_t> blocked, RayMode mode,
+                           bool cull_backfaces) const {
+    if (rays.size() != blocked.size())
+        throw Error("EmbreeScene::occluded: rays and results differ in size", ErrorKind::Internal);
+    const Impl& s = *m_impl;
+    ScopedFtz ftz;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    if (cull_backfaces) ctx.filter = reject_backfaces;
+    const std::size_t n = rays.size();
+    // Embree marks an occluded ray by setting its tfar to -infinity.
+    if (mode == RayMode::Single) {
+        RTCRayHit rh;
+        for (std::size_t i = 0; i < n; ++i) {
+            to_rtc(rays[i], rh);
+            rtcOccluded1(s.scene, &ctx, &rh.ray);
+            blocked[i] = rh.ray.tfar < 0.0f ? 1 : 0;
+        }
+        return;
+    }
+    if (mode == RayMode::Stream) {
+        constexpr std::size_t kChunk = 256;
+        std::array<RTCRay, kChunk> buf;
+        RTCRayHit rh;
+        for (std::size_t b = 0; b < n; b += kChunk) {
+            const std::size_t m = std::min(kChunk, n - b);
+            for (std::size_t i = 0; i < m; ++i) {
+                to_rtc(rays[b + i], rh);
+                buf[i] = rh.ray;
+            }
+            rtcOccluded1M(s.scene, &ctx, buf.data(), static_cast<unsigned>(m), sizeof(RTCRay));
+            for (std::size_t i = 0; i < m; ++i) blocked[b + i] = buf[i].tfar < 0.0f ? 1 : 0;
+        }
+        return;
+    }
+    // Packets, 16 or 8 wide as in intersect() (and for the same reason without the
+    // COHERENT flag).
+    auto run_packets = [&](auto& pk, auto occluded_fn, std::size_t width) {
+        alignas(64) int valid[16];
+        for (std::size_t b = 0; b < n; b += width) {
+            const std::size_t m = std::min(width, n - b);
+            for (std::size_t i = 0; i < width; ++i) {
+                valid[i] = i < m ? -1 : 0;
+                const SceneRay& r = rays[b + (i < m ? i : 0)];
+                pk.org_x[i] = r.org.x;
+                pk.org_y[i] = r.org.y;
+                pk.org_z[i] = r.org.z;
+                pk.tnear[i] = r.tnear;
+                pk.dir_x[i] = r.dir.x;
+                pk.dir_y[i] = r.dir.y;
+                pk.dir_z[i] = r.dir.z;
+                pk.time[i] = 0.0f;
+                pk.tfar[i] = r.tfar;
+                pk.mask[i] = 0xffffffffu;
+                pk.id[i] = static_cast<unsigned>(i);
+                pk.flags[i] = 0;
+            }
+            occluded_fn(valid, s.scene, &ctx, &pk);
+            for (std::size_t i = 0; i < m; ++i) blocked[b + i] = pk.tfar[i] < 0.0f ? 1 : 0;
+        }
+    };
+    if (s.packet16) {
+        alignas(64) RTCRay16 pk;
+        run_packets(pk, rtcOccluded16, 16);
+    } else {
+        alignas(32) RTCRay8 pk;
+        run_packets(pk, rtcOccluded8, 8);
+    }
+}
+
 }  // namespace relief

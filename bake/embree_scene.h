@@ -80,8 +80,17 @@ public:
     void intersect(std::span<const SceneRay> rays, std::span<SceneHit> hits, RayMode mode = RayMode::Packet16,
                    bool cull_backfaces = false) const;
 
+    /// Whether each ray's segment meets any triangle (blocked[i] = 1) or none (0): Embree's
+    /// occlusion queries (rtcOccluded1 / 8 / 16 / 1M by `mode`), which stop at the first
+    /// triangle found instead of searching for the closest, for ambient occlusion and
+    /// thickness rays. blocked.size() must equal rays.size(). Thread-safe like intersect();
+    /// `cull_backfaces` ignores back faces as there.
+    void occluded(std::span<const SceneRay> rays, std::span<uint8_t> blocked, RayMode mode = RayMode::Packet16,
+                  bool cull_backfaces = false) const;
+
     /// Throws relief::Error if Embree reported an error since the last call (errors inside
-    /// intersect() cannot throw through Embree; they are recorded and surfaced here).
+    /// intersect() and occluded() cannot throw through Embree; they are recorded and
+    /// surfaced here).
     void check_errors(const char* what) const;
 
     std::size_t triangle_count() const;

@@ -93,7 +93,7 @@ std::vector<int32_t> ring_distance(int w, int h, const std::vector<uint8_t>& kno
 }
 
 void extend_one(Image& img, const std::vector<int32_t>& dist, const std::vector<std::vector<int32_t>>& rings,
-                int unit_channels) {
+                int unit_channels, bool nearest) {
     const int w = img.width, h = img.height, nc = img.channels;
     std::vector<float> values;
     std::vector<double> sum(nc);
@@ -112,6 +112,7 @@ void extend_one(Image& img, const std::vector<int32_t>& dist, const std::vector<
                 const float* p = img.texel(nx, ny);
                 for (int c = 0; c < nc; ++c) sum[c] += p[c];
                 ++count;
+                if (nearest) break;  // the first inner neighbour, unblended
             }
             for (int c = 0; c < nc; ++c) values[t * nc + c] = static_cast<float>(sum[c] / std::max(1, count));
             if (unit_channels > 0) renormalize(&values[t * nc], std::min(unit_channels, nc));
@@ -171,13 +172,18 @@ int64_t pad_images(const std::vector<PadTarget>& targets, const std::vector<uint
     if (!any_known || !any_unknown) return 0;
     std::vector<std::vector<int32_t>> rings;
     const bool extend = options.method == PaddingMethod::Extend;
-    const std::vector<int32_t> dist = ring_distance(w, h, known, options.radius_px, extend ? &rings : nullptr);
+    const bool any_nearest = std::any_of(targets.begin(), targets.end(), [](const PadTarget& t) { return t.nearest; });
+    const std::vector<int32_t> dist =
+        ring_distance(w, h, known, options.radius_px, extend || any_nearest ? &rings : nullptr);
     int64_t filled = 0;
-    if (extend) {
-        for (const auto& r : rings) filled += static_cast<int64_t>(r.size());
-        for (const PadTarget& t : targets) extend_one(*t.image, dist, rings, t.unit_channels);
-    } else {
-        for (const PadTarget& t : targets) filled = pushpull_one(*t.image, known, dist, t.unit_channels);
+    for (const PadTarget& t : targets) {
+        if (extend || t.nearest) {
+            filled = 0;
+            for (const auto& r : rings) filled += static_cast<int64_t>(r.size());
+            extend_one(*t.image, dist, rings, t.unit_channels, t.nearest);
+        } else {
+            filled = pushpull_one(*t.image, known, dist, t.unit_channels);
+        }
     }
     return filled;
 }

@@ -46,6 +46,11 @@ int64_t pad_image(Image& image, const std::vector<uint8_t>& known, const Padding
 struct PadTarget {
     Image* image = nullptr;
     int unit_channels = 0;
+    /// Never blend: each padded texel copies one neighbour from an inner ring (the first
+    /// in the order up-left, up, up-right, left, right, down-left, down, down-right), i.e.
+    /// the value of a nearest island texel, whatever the padding method. For maps whose
+    /// values are labels (ids), where a mean of two colours is a colour no island has.
+    bool nearest = false;
 };
 
 /// Pads several images of the same size with one mask, computing the rings once (what a

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/raster.h"
+#include "mesh/mean_curvature.h"
 #include "mesh/tangent_frames.h"
 
 #include <algorithm>
@@ -150,13 +151,16 @@ struct SampleRef {
     DVec3 bary;
     DVec3 n;        // normalized interpolated low normal (ray direction is -n for the auto-cage)
     double l0;      // distance from ray origin to the low-poly surface point along the ray
+    int32_t sub;    // sample index within the texel, j * N + i (seeds its secondary rays)
 };
 
 struct TileCounters {
     int64_t covered = 0, missed = 0, samples = 0, rays = 0, misses = 0, backface = 0, overlap = 0, fallbacks = 0;
+    int64_t ao_rays = 0, thickness_rays = 0;
     void add(const TileCounters& o) {
         covered += o.covered; missed += o.missed; samples += o.samples; rays += o.rays;
         misses += o.misses; backface += o.backface; overlap += o.overlap; fallbacks += o.fallbacks;
+        ao_rays += o.ao_rays; thickness_rays += o.thickness_rays;
     }
 };
 
@@ -319,6 +323,8 @@ BakeStats bake_stats(const TileCounters& total, int W, int H, std::chrono::stead
     st.backface_hits = total.backface;
     st.overlap_samples = total.overlap;
     st.refine_fallbacks = total.fallbacks;
+    st.ao_rays = total.ao_rays;
+    st.thickness_rays = total.thickness_rays;
     st.seconds_rays = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     if (st.texels_covered == 0)
         throw Error(fmt::format("{}: no texel of the {}x{} map is covered by the low poly's UVs (are they outside "
@@ -359,6 +365,16 @@ void check_bake_inputs(const Mesh& low, const Mesh* cage, const BakeSettings& s)
                     ErrorKind::Usage);
     if (!std::isfinite(s.front_world) || !std::isfinite(s.back_world))
         throw Error("ray distances must be finite", ErrorKind::Usage);
+    if ((s.want_ao || s.want_bent) && (s.ao.rays < 1 || s.ao.rays > kMaxSecondaryRays))
+        throw Error(fmt::format("ambient-occlusion rays {} is outside 1..{}", s.ao.rays, kMaxSecondaryRays),
+                    ErrorKind::Usage);
+    if (s.want_thickness && (s.thickness.rays < 1 || s.thickness.rays > kMaxSecondaryRays))
+        throw Error(fmt::format("thickness rays {} is outside 1..{}", s.thickness.rays, kMaxSecondaryRays),
+                    ErrorKind::Usage);
+    if (!std::isfinite(s.ao.distance) || !std::isfinite(s.thickness.distance) || s.ao.distance == 0.0 ||
+        s.thickness.distance == 0.0)
+        throw Error("ambient-occlusion and thickness distances must be finite and non-zero (negative: automatic)",
+                    ErrorKind::Usage);
     if (!low.has_uvs()) throw Error(low.name + ": the low poly has no texture coordinates; baking needs UVs");
     if (!low.has_normals()) throw Error(low.name + ": the low poly has no normals");
     if (cage) {
@@ -420,6 +436,46 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
     }
     const int W = s.width, H = s.height, N = s.samples;
 
+    // ---- secondary rays and per-hit fields (docs/maps.md) ------------------------------
+    const Bounds3 high_box = high.bounds();
+    const double high_diag = high_box.diagonal();
+    const bool want_occlusion = s.want_ao || s.want_bent;
+    const bool want_secondary = want_occlusion || s.want_thickness;
+    OcclusionParams occ_params;
+    ThicknessParams thick_params;
+    if (want_occlusion) {
+        res.ao_distance = s.ao.distance > 0.0 ? s.ao.distance : kDefaultAoDistanceFraction * high_diag;
+        if (!(res.ao_distance > 0.0) || !std::isfinite(res.ao_distance))
+            throw Error(fmt::format("{}: the ambient-occlusion distance is {} (the high poly's box has no size); give "
+                                    "--ao-distance", high.name, res.ao_distance), ErrorKind::Usage);
+        occ_params.rays = s.ao.rays;
+        occ_params.distance = static_cast<float>(res.ao_distance);
+        occ_params.ignore_backfaces = s.ao.ignore_backfaces;
+        occ_params.ground = s.ao.ground;
+        const int up = s.ao.ground == GroundPlane::X ? 0 : s.ao.ground == GroundPlane::Y ? 1 : 2;
+        occ_params.ground_height = high_box.lo[up];
+        occ_params.mode = s.ray_mode;
+    }
+    if (s.want_thickness) {
+        res.thickness_distance =
+            s.thickness.distance > 0.0 ? s.thickness.distance : kDefaultThicknessDistanceFraction * high_diag;
+        if (!(res.thickness_distance > 0.0) || !std::isfinite(res.thickness_distance))
+            throw Error(fmt::format("{}: the thickness distance is {} (the high poly's box has no size); give "
+                                    "--thickness-distance", high.name, res.thickness_distance), ErrorKind::Usage);
+        thick_params.rays = s.thickness.rays;
+        thick_params.distance = res.thickness_distance;
+        thick_params.mode = s.ray_mode;
+    }
+    if (s.want_ids && !s.high_triangle_ids.empty() && s.high_triangle_ids.size() != high.triangles.size())
+        throw Error(fmt::format("bake_from_high: {} triangle IDs for {} high-poly triangles",
+                                s.high_triangle_ids.size(), high.triangles.size()), ErrorKind::Internal);
+    std::vector<float> vertex_h;  // the high poly's mean curvature per position
+    if (s.want_curvature) {
+        const auto t0 = std::chrono::steady_clock::now();
+        vertex_h = vertex_mean_curvature(high, s.curvature_method, s.nthreads);
+        res.stats.seconds_curvature = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+
     // ---- the low poly's UV layout: prepared triangles binned into tiles ---------------
     const UvLayout layout = prepare_uv_layout(low, cage, s, s.frame == TangentFrame::MikkTSpace);
     const std::vector<LowTri>& tris = layout.tris;
@@ -430,6 +486,12 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
     if (s.want_object) res.object = Image(W, H, 3);
     if (s.want_coverage) res.coverage = Image(W, H, 1);
     if (s.want_distance) res.distance = Image(W, H, 1);
+    if (s.want_ao) res.ao = Image(W, H, 1);
+    if (s.want_bent) res.bent = Image(W, H, 3);
+    if (s.want_thickness) res.thickness = Image(W, H, 1);
+    if (s.want_curvature) res.curvature = Image(W, H, 1);
+    if (s.want_position) res.position = Image(W, H, 3);
+    if (s.want_ids) res.ids = Image(W, H, 1);
     res.texel_state.assign(std::size_t(W) * H, TexelState::Outside);
     if (s.record_texels) {
         res.texel_tri.assign(std::size_t(W) * H, -1);
@@ -440,6 +502,19 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
     // High-poly access for shading.
     const auto high_p = [&](uint32_t prim, int k) { return DVec3(high.position(prim, k)); };
     const auto high_n = [&](uint32_t prim, int k) { return DVec3(high.normal(prim, k)); };
+
+    // An object-space direction in the map's tangent frame at a sample (as the normals).
+    const auto to_tangent = [&](const LowTri& lt, const SampleRef& sr, const DVec3& v) {
+        DVec3 local;
+        if (s.frame == TangentFrame::MikkTSpace) {
+            local = mikk_local(lt, sr.bary, v);
+        } else {
+            const Frame f = normal_only_frame(Vec3(sr.n));
+            local = glm::normalize(DVec3(glm::dot(v, DVec3(f.t)), glm::dot(v, DVec3(f.b)), glm::dot(v, DVec3(f.n))));
+        }
+        if (s.green == GreenConvention::DirectX) local.y = -local.y;
+        return local;
+    };
 
     std::mutex stats_mutex;
     TileCounters total;
@@ -455,7 +530,18 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
         std::vector<uint32_t> recast_idx;
         std::vector<SceneRay> recast_rays;
         std::vector<SceneHit> recast_hits;
-        struct Acc { DVec3 tan{0}, obj{0}; double dist = 0; int hits = 0, owned = 0; };
+        struct Acc {
+            DVec3 tan{0}, obj{0}; double dist = 0; int hits = 0, owned = 0;
+            double ao_open = 0, ao_rays = 0, thick = 0, curv = 0; DVec3 bent{0}, pos{0};
+        };
+        // Hits that cast secondary rays, the sample each came from, their results, and the
+        // (texel, ID) of every hit for the ids map.
+        std::vector<SurfaceSample> surf;
+        std::vector<uint32_t> surf_sample;
+        std::vector<OcclusionResult> occ;
+        std::vector<double> thick;
+        SecondaryScratch scratch;
+        std::vector<std::pair<int32_t, uint32_t>> sample_ids;
         struct HighTri {
             uint32_t prim = kNoHit;
             std::array<DVec3, 3> p{}, n{};
@@ -473,6 +559,9 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
             // Gather covered samples, texel by texel (consecutive rays share a texel: coherent packets).
             samples.clear();
             rays.clear();
+            surf.clear();
+            surf_sample.clear();
+            sample_ids.clear();
             for (auto& a : acc) a = Acc{};
             for (int yl = 0; yl < th; ++yl)
                 for (int xl = 0; xl < tw; ++xl)
@@ -485,6 +574,7 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
                             SampleRef sr;
                             sr.tri = t;
                             sr.texel = yl * kTile + xl;
+                            sr.sub = j * N + i;
                             sr.bary = barycentric(lt, DVec2(sx + 0.5, sy + 0.5) + origin);
                             const DVec3 P = mix3(lt.p, sr.bary);
                             const DVec3 n = low_normal_at(layout, lt, sr.bary);
@@ -564,9 +654,11 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
                 DVec3 nh;
                 double t_hit = tc.x;
                 bool refined = false;
+                DVec3 hit_bary(1.0 - tc.y - tc.z, tc.y, tc.z);  // on the high triangle, as evaluated
                 if (s.refinement != HitRefinement::Flat) {
                     if (auto x = patch.intersect(o, d, DVec3(1.0 - tc.y - tc.z, tc.y, tc.z))) {
                         const double c0 = x->c1, c1 = x->c2, c2 = 1.0 - x->c1 - x->c2;
+                        hit_bary = DVec3(c0, c1, c2);
                         const DVec3 interp = c0 * hn[0] + c1 * hn[1] + c2 * hn[2];
                         if (s.refinement == HitRefinement::PN) {
                             // The patch's own surface normal, on the side of the vertex normals.
@@ -611,6 +703,53 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
                 a.obj += nh;
                 a.dist += sr.l0 - t_hit;
                 ++a.hits;
+                if (want_secondary) {
+                    DVec3 g = glm::cross(hp[1] - hp[0], hp[2] - hp[0]);
+                    const double gl = glm::length(g);
+                    g = gl > 0.0 && std::isfinite(gl) ? g / gl : nh;
+                    if (glm::dot(g, nh) < 0.0) g = -g;
+                    SurfaceSample ss;
+                    ss.point = Vec3(o + tc.x * d);  // on the flat triangle Embree intersects
+                    ss.geometric_normal = Vec3(g);
+                    ss.shading_normal = nh;
+                    ss.texel_x = tx * kTile + sr.texel % kTile;
+                    ss.texel_y = ty * kTile + sr.texel / kTile;
+                    ss.sub_sample = sr.sub;
+                    surf.push_back(ss);
+                    surf_sample.push_back(static_cast<uint32_t>(k));
+                }
+                if (s.want_curvature) {
+                    const Tri& ht = high.triangles[prim];
+                    a.curv += hit_bary.x * vertex_h[ht[0]] + hit_bary.y * vertex_h[ht[1]] +
+                              hit_bary.z * vertex_h[ht[2]];
+                }
+                if (s.want_position) a.pos += o + t_hit * d;
+                if (s.want_ids)
+                    sample_ids.emplace_back(sr.texel, s.high_triangle_ids.empty() ? 0u : s.high_triangle_ids[prim]);
+            }
+
+            // Secondary rays from the hits, then their results into the texels' sums (in
+            // sample order, like the normals).
+            if (want_occlusion && !surf.empty()) {
+                occ.resize(surf.size());
+                cnt.ao_rays += cast_occlusion_rays(scene, surf, occ_params, occ, scratch);
+                for (std::size_t i = 0; i < surf.size(); ++i) {
+                    const SampleRef& sr = samples[surf_sample[i]];
+                    Acc& a = acc[sr.texel];
+                    a.ao_open += occ[i].open;
+                    a.ao_rays += occ_params.rays;
+                    if (s.want_bent) {
+                        const double l = glm::length(occ[i].open_sum);
+                        const DVec3 b = occ[i].open > 0 && l > 0.0 ? occ[i].open_sum / l : surf[i].shading_normal;
+                        a.bent += to_tangent(tris[sr.tri], sr, b);
+                    }
+                }
+            }
+            if (s.want_thickness && !surf.empty()) {
+                thick.resize(surf.size());
+                cnt.thickness_rays += cast_thickness_rays(scene, surf, thick_params, thick, scratch);
+                for (std::size_t i = 0; i < surf.size(); ++i)
+                    acc[samples[surf_sample[i]].texel].thick += thick[i] / thick_params.rays;
             }
 
             // Texel values: fixed sample order above, so the sums do not depend on threads.
@@ -639,7 +778,38 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
                     }
                     if (s.want_coverage) res.coverage.at(x, y) = static_cast<float>(double(a.hits) / (N * N));
                     if (s.want_distance) res.distance.at(x, y) = static_cast<float>(a.dist / a.hits);
+                    if (s.want_ao) res.ao.at(x, y) = static_cast<float>(a.ao_open / a.ao_rays);
+                    if (s.want_bent) {
+                        const double l = glm::length(a.bent);
+                        const DVec3 bn = l > 0.0 && std::isfinite(l) ? a.bent / l : DVec3(0, 0, 1);
+                        float* bp = res.bent.texel(x, y);
+                        for (int c = 0; c < 3; ++c) bp[c] = static_cast<float>(bn[c]);
+                    }
+                    if (s.want_thickness) res.thickness.at(x, y) = static_cast<float>(a.thick / a.hits);
+                    if (s.want_curvature) res.curvature.at(x, y) = static_cast<float>(a.curv / a.hits);
+                    if (s.want_position) {
+                        const DVec3 pm = a.pos / double(a.hits);
+                        float* pp = res.position.texel(x, y);
+                        for (int c = 0; c < 3; ++c) pp[c] = static_cast<float>(pm[c]);
+                    }
                 }
+            if (s.want_ids && !sample_ids.empty()) {
+                // The ID most of a texel's hit samples see; ties go to the smaller ID.
+                std::sort(sample_ids.begin(), sample_ids.end());
+                for (std::size_t b = 0; b < sample_ids.size();) {
+                    const int32_t texel = sample_ids[b].first;
+                    uint32_t best = sample_ids[b].second;
+                    std::size_t best_n = 0, e = b;
+                    while (e < sample_ids.size() && sample_ids[e].first == texel) {
+                        std::size_t r = e;
+                        while (r < sample_ids.size() && sample_ids[r] == sample_ids[e]) ++r;
+                        if (r - e > best_n) { best_n = r - e; best = sample_ids[e].second; }
+                        e = r;
+                    }
+                    res.ids.at(tx * kTile + texel % kTile, ty * kTile + texel / kTile) = static_cast<float>(best);
+                    b = e;
+                }
+            }
             if (s.record_texels) {
                 std::vector<char> seen(std::size_t(kTile) * kTile, 0);
                 for (std::size_t k = 0; k < samples.size(); ++k) {
@@ -660,7 +830,9 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
     }, s.nthreads);
     scene.check_errors("ray casting");
 
+    const double seconds_curvature = res.stats.seconds_curvature;
     res.stats = bake_stats(total, W, H, t_start, low.name);
+    res.stats.seconds_curvature = seconds_curvature;
     const BakeStats& st = res.stats;
     if (st.sample_misses == st.samples)
         throw Error(fmt::format("{}: the high poly misses the low poly entirely: none of the {} rays (front {:.6g}, "

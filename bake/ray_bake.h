@@ -32,13 +32,16 @@
 // count.
 #include "bake/embree_scene.h"
 #include "bake/map_metadata.h"
+#include "bake/secondary_rays.h"
 #include "core/image.h"
+#include "mesh/mean_curvature.h"
 #include "mesh/mesh.h"
 #include "mesh/normal_interpolation.h"
 
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -76,6 +79,27 @@ RayDistances default_ray_distances(const Mesh& low, const Mesh& high);
 /// Largest map side and samples per side the baker accepts.
 constexpr int kMaxBakeSide = 16384;
 constexpr int kMaxBakeSamples = 16;
+/// Largest number of ambient-occlusion or thickness rays per sample.
+constexpr int kMaxSecondaryRays = 4096;
+
+/// Default reach of the ambient-occlusion rays and depth of the thickness map, as fractions
+/// of the high poly's bounding-box diagonal (docs/maps.md says why these).
+constexpr double kDefaultAoDistanceFraction = 0.1;
+constexpr double kDefaultThicknessDistanceFraction = 0.25;
+
+/// Ambient occlusion and bent normals (bake/secondary_rays.h).
+struct AoSettings {
+    int rays = 64;            ///< per sample (per hit), 1..kMaxSecondaryRays
+    double distance = -1.0;   ///< world units; negative: kDefaultAoDistanceFraction x the high poly's diagonal
+    bool ignore_backfaces = false;
+    GroundPlane ground = GroundPlane::None;
+};
+
+/// The thickness map (bake/secondary_rays.h).
+struct ThicknessSettings {
+    int rays = 32;            ///< per sample, 1..kMaxSecondaryRays
+    double distance = -1.0;   ///< world units; negative: kDefaultThicknessDistanceFraction x the diagonal
+};
 
 struct BakeSettings {
     int width = 1024;   ///< map width, texels
@@ -99,6 +123,16 @@ struct BakeSettings {
     /// Which result fields to fill (the others stay empty; each costs memory bandwidth on
     /// big maps).
     bool want_tangent = true, want_object = true, want_coverage = true, want_distance = true;
+    /// The maps of docs/maps.md computed in the same pass (off by default: each casts or
+    /// evaluates more per hit).
+    bool want_ao = false, want_bent = false, want_thickness = false, want_curvature = false;
+    bool want_position = false, want_ids = false;
+    AoSettings ao;
+    ThicknessSettings thickness;
+    CurvatureMethod curvature_method = CurvatureMethod::Divergence;
+    /// For want_ids: one ID per high-poly triangle (its material, object, ... index), or
+    /// empty for all 0. Not owned: must outlive the bake.
+    std::span<const uint32_t> high_triangle_ids;
     /// Also fill BakeResult::texel_tri / texel_bary / texel_ray for each texel's first
     /// sample (the texel centre when samples = 1): what the validation tests re-trace.
     bool record_texels = false;
@@ -120,8 +154,11 @@ struct BakeStats {
     int64_t backface_hits = 0;    ///< samples that used a back face (no front face on the segment)
     int64_t overlap_samples = 0;  ///< samples claimed by more than one triangle (overlapping UVs)
     int64_t refine_fallbacks = 0; ///< PN refinement did not converge; flat hit kept
+    int64_t ao_rays = 0;          ///< occlusion rays cast (ao, bent-normal; not counted in `rays`)
+    int64_t thickness_rays = 0;   ///< thickness rays cast (not counted in `rays`)
     double seconds_bvh = 0.0;     ///< BVH build (0 when a prebuilt scene was passed)
     double seconds_rays = 0.0;    ///< rasterization, ray casting and shading
+    double seconds_curvature = 0.0;  ///< the high poly's per-vertex curvature (in seconds_rays)
 };
 
 struct BakeResult {
@@ -131,6 +168,13 @@ struct BakeResult {
     /// units (1). Texels that are not Baked hold zeros. Fields not wanted (BakeSettings::
     /// want_*) are empty.
     Image tangent, object, coverage, distance;
+    /// With the want_* of the same names (docs/maps.md): ao = open fraction of the occlusion
+    /// rays (1 channel), bent = tangent-space unit bent normals (3, same frame and green as
+    /// `tangent`), thickness = mean capped depth / thickness distance (1), curvature = the
+    /// high poly's mean curvature at the hits, 1 / world units (1), position = the hit
+    /// points, world units (3), ids = the ID the most samples of the texel hit (1, exact
+    /// integers as float; ties: the smaller ID). Texels that are not Baked hold zeros.
+    Image ao, bent, thickness, curvature, position, ids;
     std::vector<TexelState> texel_state;  ///< width * height, row-major, top row first
     // With record_texels: per texel, the first sample's triangle (-1 if none), barycentrics
     // and ray.
@@ -138,6 +182,8 @@ struct BakeResult {
     std::vector<DVec3> texel_bary;
     std::vector<SceneRay> texel_ray;
     RayDistances distances;
+    double ao_distance = 0.0;         ///< world units, as used (want_ao or want_bent)
+    double thickness_distance = 0.0;  ///< world units, as used (want_thickness)
     BakeStats stats;
 };
 

@@ -6,6 +6,7 @@
 #include "bake/height_resample.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "jobs/bake_ids.h"
 #include "jobs/cache.h"
 #include "jobs/report_format.h"
 #include "mesh/assets.h"
@@ -13,12 +14,58 @@
 #include "mesh/subdivide.h"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <limits>
 
 namespace relief::jobs {
+
+std::string_view to_string(IdSource s) {
+    switch (s) {
+        case IdSource::Material: return "material";
+        case IdSource::Object: return "object";
+        case IdSource::Group: return "group";
+        case IdSource::Mesh: return "mesh";
+    }
+    return "?";
+}
+std::optional<IdSource> parse_id_source(std::string_view s) {
+    for (IdSource v : {IdSource::Material, IdSource::Object, IdSource::Group, IdSource::Mesh})
+        if (to_string(v) == s) return v;
+    return std::nullopt;
+}
+
+namespace {
+constexpr std::array<std::pair<PngFilter, std::string_view>, 6> kPngFilters{{{PngFilter::None, "none"},
+                                                                             {PngFilter::Sub, "sub"},
+                                                                             {PngFilter::Up, "up"},
+                                                                             {PngFilter::Average, "average"},
+                                                                             {PngFilter::Paeth, "paeth"},
+                                                                             {PngFilter::Adaptive, "adaptive"}}};
+}  // namespace
+std::string_view to_string(PngFilter f) {
+    for (const auto& [v, n] : kPngFilters)
+        if (v == f) return n;
+    return "?";
+}
+std::optional<PngFilter> parse_png_filter(std::string_view s) {
+    for (const auto& [v, n] : kPngFilters)
+        if (n == s) return v;
+    return std::nullopt;
+}
+int png_filter_flags(PngFilter f) {
+    switch (f) {  // libpng's PNG_FILTER_* bits
+        case PngFilter::None: return 8;
+        case PngFilter::Sub: return 16;
+        case PngFilter::Up: return 32;
+        case PngFilter::Average: return 64;
+        case PngFilter::Paeth: return 128;
+        case PngFilter::Adaptive: return -1;
+    }
+    return -1;
+}
 
 namespace {
 
@@ -33,6 +80,34 @@ std::string_view depth_name(PixelType t) {
         case PixelType::Float: return "float";
     }
     return "?";
+}
+
+// "D" world units or "P%" of the high poly's diagonal, positive and finite.
+BoundsLength parse_bounds_length(const std::string& option, const std::string& text) {
+    BoundsLength l;
+    std::string number = text;
+    if (!number.empty() && number.back() == '%') {
+        number.pop_back();
+        l.percent = true;
+    }
+    l.value = parse_number_value(option, number, 0.0, l.percent ? 1e6 : std::numeric_limits<double>::max());
+    if (!(l.value > 0.0))
+        throw Error(option_error_prefix(option, text) + "must be greater than 0", ErrorKind::Usage);
+    return l;
+}
+
+Option<BakeJob> bounds_length_option(std::string name, std::optional<BoundsLength> BakeJob::*field,
+                                     std::string help) {
+    Option<BakeJob> o;
+    o.name = name;
+    o.type = OptionType::String;
+    o.help = std::move(help);
+    o.set = [name, field](BakeJob& j, const std::string& v) { j.*field = parse_bounds_length(name, v); };
+    o.get = [field](const BakeJob& j) {
+        if (!(j.*field)) return std::string();
+        return number_text((j.*field)->value) + ((j.*field)->percent ? "%" : "");
+    };
+    return o;
 }
 
 OptionTable<BakeJob> make_bake_options() {
@@ -160,6 +235,39 @@ OptionTable<BakeJob> make_bake_options() {
     }
     add(choice_option<J>("rays", &J::rays, all_ray_modes(), parse_ray_mode, [](RayMode v) { return to_string(v); },
                          "Embree ray API"));
+    add(integer_option<J>("ao-rays", &J::ao_rays, 1, kMaxSecondaryRays,
+                          "ao, bent-normal: occlusion rays per sample (cosine-weighted, stratified)"));
+    add(bounds_length_option("ao-distance", &J::ao_distance,
+                             fmt::format("ao, bent-normal: how far occluders count, world units or P% of the high "
+                                         "poly's box diagonal (default {}%)", 100 * kDefaultAoDistanceFraction)));
+    add(flag_option<J>("ao-ignore-backfaces", &J::ao_ignore_backfaces,
+                       "ao, bent-normal: back faces (seen from the ray) do not occlude"));
+    add(choice_option<J>("ao-ground-plane", &J::ao_ground_plane, all_ground_planes(), parse_ground_plane,
+                         [](GroundPlane v) { return to_string(v); },
+                         "ao, bent-normal: a ground plane under the high poly's box, facing up this axis"));
+    add(integer_option<J>("thickness-rays", &J::thickness_rays, 1, kMaxSecondaryRays,
+                          "thickness: rays into the surface per sample"));
+    add(bounds_length_option("thickness-distance", &J::thickness_distance,
+                             fmt::format("thickness: the depth that maps to white, world units or P% of the high "
+                                         "poly's box diagonal (default {}%)", 100 * kDefaultThicknessDistanceFraction)));
+    add(bounds_length_option("curvature-scale", &J::curvature_scale,
+                             fmt::format("curvature: mean curvature 1/S maps to white (convex) or black (concave); "
+                                         "S in world units or P% of the high poly's box diagonal (default {}%)",
+                                         kDefaultCurvatureScalePercent)));
+    add(choice_option<J>("curvature-method", &J::curvature_method, all_curvature_methods(), parse_curvature_method,
+                         [](CurvatureMethod v) { return to_string(v); },
+                         "curvature: per-vertex estimate (divergence of the normals, or cotangent Laplacian)"));
+    add(choice_option<J>("ids", &J::ids, std::vector{IdSource::Material, IdSource::Object, IdSource::Group,
+                                                     IdSource::Mesh},
+                         parse_id_source, [](IdSource v) { return to_string(v); },
+                         "ids: one colour per material, object, group or mesh file of the high poly"));
+    add(integer_option<J>("png-compression", &J::png_compression, 0, 9,
+                          "PNG zlib level (0 none .. 9 smallest; 1 is fast and within a few % of 6's size)"));
+    add(choice_option<J>("png-filter", &J::png_filter,
+                         std::vector{PngFilter::None, PngFilter::Sub, PngFilter::Up, PngFilter::Average,
+                                     PngFilter::Paeth, PngFilter::Adaptive},
+                         parse_png_filter, [](PngFilter v) { return to_string(v); },
+                         "PNG row filter (adaptive: libpng's choice per row among all five)"));
     add(optional_number_option<J>("scale", &J::scale, -1e9, 1e9,
                                   "Height map: height in texels of a stored value of 1 (default: from the map's "
                                   "relief:height_scale and relief:extent metadata, else 1)"));
@@ -210,6 +318,12 @@ BakeFields fields_from(BakeResult& r, const BakeSettings& s) {
     f.object = std::move(r.object);
     f.coverage = std::move(r.coverage);
     f.distance = std::move(r.distance);
+    f.ao = std::move(r.ao);
+    f.bent = std::move(r.bent);
+    f.thickness = std::move(r.thickness);
+    f.curvature = std::move(r.curvature);
+    f.position = std::move(r.position);
+    f.ids = std::move(r.ids);
     f.known.resize(r.texel_state.size());
     f.state.resize(r.texel_state.size());
     for (std::size_t i = 0; i < r.texel_state.size(); ++i) {
@@ -402,8 +516,10 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
     if (!o.bvh) {
         // Embree's Morton builder (low) builds ~5x faster than the binned SAH one (medium)
         // but traces ~10 % slower; measured break-even (bench BM_BvhBuild, BM_Trace) near 16
-        // rays per triangle.
-        const double rays = double(s.width) * s.height * s.samples * s.samples;
+        // rays per triangle. Occlusion and thickness rays count too.
+        const double per_sample = 1.0 + (wants(o, BakeMap::Ao) || wants(o, BakeMap::BentNormal) ? o.ao_rays : 0) +
+                                  (wants(o, BakeMap::Thickness) ? o.thickness_rays : 0);
+        const double rays = double(s.width) * s.height * s.samples * s.samples * per_sample;
         s.bvh_quality = rays < 16.0 * double(high.triangle_count()) ? BvhQuality::Low : BvhQuality::Medium;
     }
     t0 = Clock::now();
@@ -419,14 +535,77 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
     const bool normal_tangent = wants(o, BakeMap::Normal) && o.space == NormalSpace::Tangent;
     s.want_tangent = normal_tangent || wants(o, BakeMap::Polar) || wants(o, BakeMap::Octahedral) ||
                      wants(o, BakeMap::Cosine);
-    s.want_object = wants(o, BakeMap::Object) || (wants(o, BakeMap::Normal) && o.space == NormalSpace::Object);
+    s.want_object = wants(o, BakeMap::Object) || (wants(o, BakeMap::Normal) && o.space == NormalSpace::Object) ||
+                    wants(o, BakeMap::WorldNormal);
     s.want_coverage = o.alpha;
     s.want_distance = wants(o, BakeMap::Height);
+    const double diag = high.bounds().diagonal();
+    s.want_ao = wants(o, BakeMap::Ao);
+    s.want_bent = wants(o, BakeMap::BentNormal);
+    s.want_thickness = wants(o, BakeMap::Thickness);
+    s.want_curvature = wants(o, BakeMap::Curvature);
+    s.want_position = wants(o, BakeMap::Position) || wants(o, BakeMap::WorldPosition);
+    s.want_ids = wants(o, BakeMap::Ids);
+    s.ao.rays = o.ao_rays;
+    if (o.ao_distance) s.ao.distance = o.ao_distance->resolve(diag);
+    s.ao.ignore_backfaces = o.ao_ignore_backfaces;
+    s.ao.ground = o.ao_ground_plane;
+    s.thickness.rays = o.thickness_rays;
+    if (o.thickness_distance) s.thickness.distance = o.thickness_distance->resolve(diag);
+    s.curvature_method = o.curvature_method;
+    w.curvature_scale = o.curvature_scale ? o.curvature_scale->resolve(diag) : kDefaultCurvatureScalePercent / 100.0 * diag;
+    std::vector<uint32_t> triangle_ids;
+    if (s.want_ids) {
+        HighPolyIds ids = high_poly_ids(high, o.high, o.ids);
+        for (const std::string& wmsg : ids.warnings) log.warning(wmsg);
+        triangle_ids = std::move(ids.of_triangle);
+        fields.id_names = ids.names;
+        s.high_triangle_ids = triangle_ids;
+    }
     s.progress = progress_forwarder(ctx, log);
     t0 = Clock::now();
     BakeResult r = bake_from_high(*low, cage ? &cage->mesh : nullptr, high, *scene, s);
     t.rays = seconds_since(t0);
     const BakeStats st = r.stats;
+    if (s.want_ao || s.want_bent) {
+        log.info(fmt::format("relief bake: ambient occlusion: {} rays per sample, distance {:.6g} world units{}{}{}",
+                             s.ao.rays, r.ao_distance,
+                             o.ao_distance ? std::string()
+                                           : fmt::format(" (auto: {}% of the high poly's box diagonal {:.6g})",
+                                                         100 * kDefaultAoDistanceFraction, diag),
+                             s.ao.ignore_backfaces ? ", back faces ignored" : "",
+                             s.ao.ground != GroundPlane::None
+                                 ? fmt::format(", ground plane facing +{}", to_string(s.ao.ground))
+                                 : std::string()));
+        const std::map<std::string, std::string> meta{
+            {"relief:ao-rays", std::to_string(s.ao.rays)},
+            {"relief:ao-distance", fmt::format("{:.9g}", r.ao_distance)},
+            {"relief:ao-ignore-backfaces", s.ao.ignore_backfaces ? "true" : "false"},
+            {"relief:ao-ground-plane", std::string(to_string(s.ao.ground))}};
+        w.map_attributes[BakeMap::Ao] = meta;
+        w.map_attributes[BakeMap::BentNormal] = meta;
+    }
+    if (s.want_thickness) {
+        log.info(fmt::format("relief bake: thickness: {} rays per sample, white at depth {:.6g} world units{}",
+                             s.thickness.rays, r.thickness_distance,
+                             o.thickness_distance
+                                 ? std::string()
+                                 : fmt::format(" (auto: {}% of the high poly's box diagonal)",
+                                               100 * kDefaultThicknessDistanceFraction)));
+        w.map_attributes[BakeMap::Thickness] = {{"relief:thickness-rays", std::to_string(s.thickness.rays)},
+                                                {"relief:thickness-distance", fmt::format("{:.9g}", r.thickness_distance)}};
+    }
+    if (s.want_curvature) {
+        log.info(fmt::format("relief bake: curvature ({}, {:.2f} s for the high poly's vertices): mean curvature "
+                             "+-{:.6g} per world unit (radius {:.6g}) is white / black{}",
+                             to_string(s.curvature_method), st.seconds_curvature, 1.0 / w.curvature_scale,
+                             w.curvature_scale,
+                             o.curvature_scale ? std::string()
+                                               : fmt::format(" (auto: {}% of the high poly's box diagonal)",
+                                                             kDefaultCurvatureScalePercent)));
+        w.map_attributes[BakeMap::Curvature] = {{"relief:curvature-method", std::string(to_string(s.curvature_method))}};
+    }
+    if (s.want_ids) w.map_attributes[BakeMap::Ids] = {{"relief:ids-by", std::string(to_string(o.ids))}};
     log.info(fmt::format("relief bake: {} ({} triangles) -> {}x{}, {}x{} samples per texel; rays {} {:.6g} "
                          "front, {:.6g} back (world units{})",
                          o.high, group_digits(int64_t(high.triangle_count())), s.width, s.height, s.samples, s.samples,
@@ -452,13 +631,19 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
         "source=high high={} samples={} frame={} green={} low-normals={} high-patch={} front={:.9g} back={:.9g}{}",
         o.high, s.samples, to_string(s.frame), to_string(s.green), to_string(s.low_normals), to_string(s.refinement),
         r.distances.front, r.distances.back, cage ? " cage=" + o.cage : std::string());
+    std::vector<std::string> id_names = std::move(fields.id_names);
     fields = fields_from(r, s);
+    fields.id_names = std::move(id_names);
+    fields.high_bounds = high.bounds();
     check_maps_available(o.maps, fields, w);
     t0 = Clock::now();
     pad_fields(fields, w.padding);
     t.pad = seconds_since(t0);
-    summary = fmt::format("relief bake: {} texels ({} covered), {} rays, {} misses ({} texels), ",
-                          group_digits(st.texels), group_digits(st.texels_covered), group_digits(st.rays),
+    std::string secondary;
+    if (st.ao_rays > 0) secondary += fmt::format(" + {} occlusion", group_digits(st.ao_rays));
+    if (st.thickness_rays > 0) secondary += fmt::format(" + {} thickness", group_digits(st.thickness_rays));
+    summary = fmt::format("relief bake: {} texels ({} covered), {} rays{}, {} misses ({} texels), ",
+                          group_digits(st.texels), group_digits(st.texels_covered), group_digits(st.rays), secondary,
                           group_digits(st.sample_misses), group_digits(st.texels_missed));
     result.statistics = {{"texels", double(st.texels)},
                          {"texels_covered", double(st.texels_covered)},
@@ -468,6 +653,8 @@ void run_rays(const BakeJob& o, const JobContext& ctx, const JobLog& log, BakeSe
                          {"backface_hits", double(st.backface_hits)},
                          {"overlap_samples", double(st.overlap_samples)},
                          {"high_triangles", double(high.triangle_count())}};
+    if (st.ao_rays > 0) result.statistics.emplace_back("ao_rays", double(st.ao_rays));
+    if (st.thickness_rays > 0) result.statistics.emplace_back("thickness_rays", double(st.thickness_rays));
 }
 
 }  // namespace
@@ -530,6 +717,8 @@ JobResult run(const BakeJob& o, const JobContext& ctx) {
     w.pixel_type = o.depth;
     w.nthreads = ctx.threads;
     w.job_key = ctx.job_key;
+    w.png_compression = o.png_compression;
+    w.png_filter = png_filter_flags(o.png_filter);
 
     // Outputs: every path checked before any expensive work, so a bad one writes nothing.
     const std::vector<std::string> out_paths = output_paths(o);

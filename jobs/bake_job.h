@@ -20,6 +20,26 @@
 
 namespace relief::jobs {
 
+/// A length in world units, or (`percent`) a percentage of the high poly's bounding-box
+/// diagonal: "0.25" or "10%".
+struct BoundsLength {
+    double value = 0.0;
+    bool percent = false;
+    double resolve(double diagonal) const { return percent ? value / 100.0 * diagonal : value; }
+};
+
+/// What the ids map colours by (docs/maps.md, "ids").
+enum class IdSource { Material, Object, Group, Mesh };
+std::string_view to_string(IdSource s);
+std::optional<IdSource> parse_id_source(std::string_view s);
+
+/// libpng row filters for --png-filter: one filter, or libpng's adaptive choice over all five.
+enum class PngFilter { None, Sub, Up, Average, Paeth, Adaptive };
+std::string_view to_string(PngFilter f);
+std::optional<PngFilter> parse_png_filter(std::string_view s);
+/// The "png:filter" value OpenImageIO passes to libpng (-1 for Adaptive: its default).
+int png_filter_flags(PngFilter f);
+
 struct BakeJob {
     std::string low;     ///< low-poly mesh with UVs (ray bake; optional with a height map)
     std::string high;    ///< high-poly mesh (ray bake)
@@ -44,12 +64,29 @@ struct BakeJob {
     std::optional<BvhQuality> bvh;       ///< none: auto (by rays per high-poly triangle)
     RayMode rays = RayMode::Packet16;
     double subdivide_deg = 0.0;          ///< 0 = off
+    // maps from secondary rays and per-hit fields (docs/maps.md)
+    int ao_rays = 64;
+    std::optional<BoundsLength> ao_distance;         ///< none: kDefaultAoDistanceFraction of the diagonal
+    bool ao_ignore_backfaces = false;
+    GroundPlane ao_ground_plane = GroundPlane::None;
+    int thickness_rays = 32;
+    std::optional<BoundsLength> thickness_distance;  ///< none: kDefaultThicknessDistanceFraction
+    std::optional<BoundsLength> curvature_scale;     ///< none: kDefaultCurvatureScalePercent of the diagonal
+    CurvatureMethod curvature_method = CurvatureMethod::Divergence;
+    IdSource ids = IdSource::Material;
+    // PNG writing
+    int png_compression = 1;
+    PngFilter png_filter = PngFilter::Up;
     // height-map path
     std::optional<double> scale;         ///< texels per stored 1.0; none: the map's metadata, else 1
     HeightFilter filter = HeightFilter::Sobel;
     WrapMode wrap = WrapMode::Clamp;
     int channel = 0;
 };
+
+/// Default curvature scale: |H| = 1 / scale saturates the map; scale = this percentage of
+/// the high poly's bounding-box diagonal (docs/maps.md says why).
+constexpr double kDefaultCurvatureScalePercent = 2.0;
 
 /// The options of a bake job, in the order `relief bake --help` lists them.
 const OptionTable<BakeJob>& bake_job_options();
