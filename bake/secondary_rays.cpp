@@ -106,14 +106,14 @@ int64_t cast_thickness_rays(const EmbreeScene& scene, std::span<const SurfaceSam
             const Vec3 origin = offset_ray_origin(s.point, -s.geometric_normal);
             for (int r = 0; r < p.rays; ++r) {
                 const DVec3 d = direction(uint32_t(r), scr, n, basis, g);
-                // Depth along the inverted normal is d cos(theta): look as far as `distance`
-                // deep (grazing rays: at most 1000 x that far along the ray).
-                const double c = std::max(glm::dot(d, n), 1e-3);
+                // Depth along the inverted normal is t cos(theta): look as far along the ray
+                // as `distance` deep, however grazing (cos(theta) >= 2e-5 from the sampler).
+                const double c = std::max(glm::dot(d, n), 1e-12);
                 SceneRay ray;
                 ray.org = origin;
                 ray.dir = Vec3(d);
                 ray.tnear = 0.0f;
-                ray.tfar = static_cast<float>(maxd / c);
+                ray.tfar = static_cast<float>(std::min(maxd / c, 1e30));
                 sc.rays.push_back(ray);
                 sc.owner.push_back(static_cast<uint32_t>(k));
                 sc.cosines.push_back(static_cast<float>(c));
