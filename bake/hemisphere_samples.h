@@ -11,6 +11,12 @@
 //   scrambling random digit scrambling (an XOR of each coordinate's 32 bits with a random
 //              word) keeps that (0, m, 2)-net property and makes the estimate unbiased; the
 //              two words come from a hash of (texel x, texel y, sub-sample, ray family)
+//   rotation   the strata are squares in the sampler's axes, so the error of a texel
+//              depends on how an occluder's horizon lies across them, and the tangent basis
+//              turns with the normal: noise would vary in a pattern over a curved surface
+//              (four blotches around the torus). A third hashed word turns the disk by a
+//              random angle per sub-sample, which keeps the directions cosine-distributed
+//              and makes the noise uniform
 //   mapping    Shirley and Chiu's concentric square-to-disk map, lifted to the hemisphere
 //              (Malley's method, z = sqrt(1 - x^2 - y^2)): density cos(theta) / pi, with
 //              little distortion, so the stratification survives the mapping
@@ -34,16 +40,18 @@ inline uint64_t mix64(uint64_t z) {
 /// Which secondary rays a scramble is for: each family gets its own, independent points.
 enum class RayFamily : uint32_t { AmbientOcclusion = 1, Thickness = 2 };
 
-/// The two 32-bit scrambling words of one sub-sample of one texel.
+/// The scrambling words of one sub-sample of one texel, and its disk rotation (a turn
+/// of 2 pi * rotation / 2^32).
 struct Scramble {
     uint32_t x = 0, y = 0;
+    uint32_t rotation = 0;
 };
 inline Scramble texel_scramble(int texel_x, int texel_y, int sub_sample, RayFamily family) {
     uint64_t h = mix64(uint32_t(texel_x));
     h = mix64(h ^ uint32_t(texel_y));
     h = mix64(h ^ uint32_t(sub_sample));
     h = mix64(h ^ uint64_t(family));
-    return {uint32_t(h), uint32_t(h >> 32)};
+    return {uint32_t(h), uint32_t(h >> 32), uint32_t(mix64(h))};
 }
 
 /// Point i of the scrambled two-dimensional Sobol sequence, in [0, 1)^2.
@@ -63,9 +71,9 @@ inline DVec2 sobol_point(uint32_t i, Scramble s) {
     return DVec2((double(a) + 0.5) * kScale, (double(b) + 0.5) * kScale);
 }
 
-/// Shirley-Chiu concentric map of [0, 1)^2 onto the unit disk, then up to the hemisphere
-/// z >= 0: a direction with density cos(theta) / pi about +z.
-inline DVec3 cosine_hemisphere(const DVec2& u) {
+/// Shirley-Chiu concentric map of [0, 1)^2 onto the unit disk, turned by `turn` (cos, sin),
+/// then up to the hemisphere z >= 0: a direction with density cos(theta) / pi about +z.
+inline DVec3 cosine_hemisphere(const DVec2& u, const DVec2& turn = DVec2(1.0, 0.0)) {
     const double a = 2.0 * u.x - 1.0, b = 2.0 * u.y - 1.0;
     double r, phi;
     if (a == 0.0 && b == 0.0) return DVec3(0, 0, 1);
@@ -76,8 +84,15 @@ inline DVec3 cosine_hemisphere(const DVec2& u) {
         r = b;
         phi = kPi / 2.0 - (kPi / 4.0) * (a / b);
     }
-    const double x = r * std::cos(phi), y = r * std::sin(phi);
-    return DVec3(x, y, std::sqrt(std::max(0.0, 1.0 - x * x - y * y)));
+    const double c = std::cos(phi), s = std::sin(phi);
+    const double x = r * (c * turn.x - s * turn.y), y = r * (s * turn.x + c * turn.y);
+    return DVec3(x, y, std::sqrt(std::max(0.0, 1.0 - r * r)));
+}
+
+/// (cos, sin) of a Scramble's rotation.
+inline DVec2 disk_turn(const Scramble& s) {
+    const double a = 2.0 * kPi * (double(s.rotation) / 4294967296.0);
+    return DVec2(std::cos(a), std::sin(a));
 }
 
 /// Tangent and bitangent completing unit n to a right-handed orthonormal basis.

@@ -84,7 +84,7 @@ constexpr int kMaxSecondaryRays = 4096;
 
 /// Default reach of the ambient-occlusion rays and depth of the thickness map, as fractions
 /// of the high poly's bounding-box diagonal (docs/maps.md says why these).
-constexpr double kDefaultAoDistanceFraction = 0.1;
+constexpr double kDefaultAoDistanceFraction = 0.5;
 constexpr double kDefaultThicknessDistanceFraction = 0.25;
 
 /// Ambient occlusion and bent normals (bake/secondary_rays.h).

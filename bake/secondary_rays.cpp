@@ -29,8 +29,9 @@ constexpr std::size_t kBatchRays = 4096;
 
 // Direction i of a sample's hemisphere around unit n, mirrored above the plane of the unit
 // geometric normal g where it falls below it.
-inline DVec3 direction(uint32_t i, Scramble sc, const DVec3& n, const std::array<DVec3, 2>& b, const DVec3& g) {
-    const DVec3 l = cosine_hemisphere(sobol_point(i, sc));
+inline DVec3 direction(uint32_t i, const Scramble& sc, const DVec2& turn, const DVec3& n,
+                       const std::array<DVec3, 2>& b, const DVec3& g) {
+    const DVec3 l = cosine_hemisphere(sobol_point(i, sc), turn);
     DVec3 d = l.x * b[0] + l.y * b[1] + l.z * n;
     const double dg = glm::dot(d, g);
     if (dg < 0.0) d -= 2.0 * dg * g;
@@ -57,11 +58,12 @@ int64_t cast_occlusion_rays(const EmbreeScene& scene, std::span<const SurfaceSam
             const SurfaceSample& s = samples[k];
             out[k] = OcclusionResult{};
             const Scramble scr = texel_scramble(s.texel_x, s.texel_y, s.sub_sample, RayFamily::AmbientOcclusion);
+            const DVec2 turn = disk_turn(scr);
             const std::array<DVec3, 2> basis = orthonormal_basis(s.shading_normal);
             const DVec3 g(s.geometric_normal);
             const Vec3 origin = offset_ray_origin(s.point, s.geometric_normal);
             for (int r = 0; r < p.rays; ++r) {
-                const Vec3 d(direction(uint32_t(r), scr, s.shading_normal, basis, g));
+                const Vec3 d(direction(uint32_t(r), scr, turn, s.shading_normal, basis, g));
                 if (p.ground != GroundPlane::None && d[axis] < 0.0f &&
                     (p.ground_height - origin[axis]) / d[axis] <= p.distance)
                     continue;  // the ground plane is met first: blocked, no ray needed
@@ -101,11 +103,12 @@ int64_t cast_thickness_rays(const EmbreeScene& scene, std::span<const SurfaceSam
             const SurfaceSample& s = samples[k];
             out[k] = 0.0;
             const Scramble scr = texel_scramble(s.texel_x, s.texel_y, s.sub_sample, RayFamily::Thickness);
+            const DVec2 turn = disk_turn(scr);
             const DVec3 n = -s.shading_normal, g = -DVec3(s.geometric_normal);
             const std::array<DVec3, 2> basis = orthonormal_basis(n);
             const Vec3 origin = offset_ray_origin(s.point, -s.geometric_normal);
             for (int r = 0; r < p.rays; ++r) {
-                const DVec3 d = direction(uint32_t(r), scr, n, basis, g);
+                const DVec3 d = direction(uint32_t(r), scr, turn, n, basis, g);
                 // Depth along the inverted normal is t cos(theta): look as far along the ray
                 // as `distance` deep, however grazing (cos(theta) >= 2e-5 from the sampler).
                 const double c = std::max(glm::dot(d, n), 1e-12);

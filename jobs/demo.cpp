@@ -46,8 +46,8 @@ JobResult run(const DemoJob& o, const JobContext& ctx) {
         }
         bakes.push_back(bake_demo_maps(a.low, a.high, o.bake_size, (fs::path(o.out_dir) / name).string(), ctx.threads));
         for (const auto& p : bakes.back().paths) others.push_back(p);
-        log.info(fmt::format("  {}: baked {} (tangent, object, polar, cosine), {}", name, bakes.back().paths[0],
-                             bakes.back().summary));
+        log.info(fmt::format("  {}: baked {} and {} more maps, {}", name, bakes.back().paths[0],
+                             bakes.back().paths.size() - 1, bakes.back().summary));
     }
     std::vector<std::vector<const Image*>> sheet_rows;
     for (const DemoBake& b : bakes) {
@@ -55,12 +55,14 @@ JobResult run(const DemoJob& o, const JobContext& ctx) {
         for (const Image& img : b.images) sheet_rows.back().push_back(&img);
     }
     const std::string sheet = (fs::path(o.out_dir) / "contact-sheet.png").string();
-    if (!write_contact_sheet(sheet, sheet_rows, 256, demo_asset_names(), {"tangent", "object", "polar", "cosine"}))
+    std::vector<std::string> columns;
+    for (BakeMap m : demo_bake_maps()) columns.emplace_back(m == BakeMap::Normal ? "tangent" : to_string(m));
+    if (!write_contact_sheet(sheet, sheet_rows, 192, demo_asset_names(), columns))
         log.warning("contact sheet written without labels: the DejaVu Sans font (Debian package fonts-dejavu-core) "
                     "was not found");
     others.push_back(sheet);
-    log.info(fmt::format("  contact sheet {}: rows {}; columns tangent, object, polar, cosine", sheet,
-                         fmt::join(demo_asset_names(), ", ")));
+    log.info(fmt::format("  contact sheet {}: rows {}; columns {}", sheet, fmt::join(demo_asset_names(), ", "),
+                         fmt::join(columns, ", ")));
     for (const auto& p : render_demo_previews(o, ctx, log)) others.push_back(p);  // NMSE logged
     result.outputs = meshes;
     result.outputs.insert(result.outputs.end(), others.begin(), others.end());

@@ -1,6 +1,7 @@
 #pragma once
 // `relief demo`: the embedded assets written out, baked, shown on a contact sheet and
 // rendered with the reference and the default methods side by side.
+#include "bake/bake_maps.h"
 #include "core/image.h"
 #include "jobs/job.h"
 
@@ -20,24 +21,33 @@ struct DemoJob {
     int supersampling = 4;
 };
 
-/// Writes <out_dir>/<asset>-low.obj, -high.ply (and the plane's -height.png), bakes their
-/// normal, object, polar and cosine maps, writes contact-sheet.png and <asset>-preview.png.
+/// Writes <out_dir>/<asset>-low.obj, -high.ply (and the plane's -height.png), bakes every
+/// map of demo_bake_maps(), writes contact-sheet.png and <asset>-preview.png.
 /// result.outputs lists every file; the meshes first.
 JobResult run(const DemoJob& job, const JobContext& ctx = {});
 
 /// The meshes a demo run wrote (for `relief info`).
 std::vector<std::string> demo_mesh_paths(const JobResult& r);
 
-/// What one demo bake wrote: the tangent, object, polar and cosine maps (in that order),
-/// their paths, and a one-line summary.
+/// Rays per hit of the demo's ambient-occlusion and thickness maps (fewer than a bake's
+/// defaults: the contact sheet shrinks each map 2x, which averages the noise away).
+constexpr int kDemoAoRays = 32;
+constexpr int kDemoThicknessRays = 16;
+
+/// The maps every demo bake writes, in contact-sheet order.
+std::vector<BakeMap> demo_bake_maps();
+
+/// What one demo bake wrote: the maps of demo_bake_maps() (in that order), their paths, and
+/// a one-line summary.
 struct DemoBake {
     std::vector<std::string> paths;
-    std::vector<Image> images;  ///< encoded values in [0,1], as written
+    std::vector<Image> images;  ///< encoded values in [0,1], as written (world-position: 0.5 + 0.5 p)
     std::string summary;
 };
 
-/// Bakes `low` against `high` at size x size (defaults otherwise) and writes
-/// <path_prefix>-normal.png plus its _object, _polar and _cosine siblings.
+/// Bakes `low` against `high` at size x size (defaults otherwise, ambient occlusion and
+/// thickness with the rays above) and writes <path_prefix>-normal.png plus a sibling per
+/// map of demo_bake_maps().
 DemoBake bake_demo_maps(const Mesh& low, const Mesh& high, int size, const std::string& path_prefix, int threads);
 
 /// Writes an 8-bit RGB contact sheet: one row per entry of `rows`, each image's first three

@@ -3,6 +3,7 @@
 
 #include "bake/bake_maps.h"
 #include "bake/ray_bake.h"
+#include "jobs/bake_job.h"
 #include "jobs/demo.h"
 #include "core/error.h"
 #include "core/image_io.h"
@@ -12,8 +13,16 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <map>
 
 namespace relief::jobs {
+
+std::vector<BakeMap> demo_bake_maps() {
+    return {BakeMap::Normal,    BakeMap::Object,    BakeMap::Polar,         BakeMap::Cosine,
+            BakeMap::Ao,        BakeMap::BentNormal, BakeMap::Thickness,    BakeMap::Curvature,
+            BakeMap::Position,  BakeMap::WorldPosition, BakeMap::WorldNormal, BakeMap::Ids,
+            BakeMap::Mask};
+}
 
 DemoBake bake_demo_maps(const Mesh& low, const Mesh& high, int size, const std::string& path_prefix, int threads) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -21,6 +30,9 @@ DemoBake bake_demo_maps(const Mesh& low, const Mesh& high, int size, const std::
     s.width = s.height = size;
     s.nthreads = threads;
     s.want_coverage = s.want_distance = false;
+    s.want_ao = s.want_bent = s.want_thickness = s.want_curvature = s.want_position = s.want_ids = true;
+    s.ao.rays = kDemoAoRays;
+    s.thickness.rays = kDemoThicknessRays;
     BakeResult r = bake_from_high(low, nullptr, high, s);
     const BakeStats st = r.stats;
 
@@ -28,24 +40,50 @@ DemoBake bake_demo_maps(const Mesh& low, const Mesh& high, int size, const std::
     f.width = f.height = size;
     f.tangent = std::move(r.tangent);
     f.object = std::move(r.object);
+    f.ao = std::move(r.ao);
+    f.bent = std::move(r.bent);
+    f.thickness = std::move(r.thickness);
+    f.curvature = std::move(r.curvature);
+    f.position = std::move(r.position);
+    f.ids = std::move(r.ids);
+    f.high_bounds = high.bounds();
+    f.id_names = {high.name.empty() ? std::string("high poly") : high.name};
     f.known.resize(r.texel_state.size());
-    for (std::size_t i = 0; i < f.known.size(); ++i) f.known[i] = r.texel_state[i] == TexelState::Baked;
+    f.state.resize(r.texel_state.size());
+    for (std::size_t i = 0; i < f.known.size(); ++i) {
+        f.known[i] = r.texel_state[i] == TexelState::Baked;
+        f.state[i] = static_cast<uint8_t>(r.texel_state[i]);
+    }
     f.tangent_info.frame = s.frame;
     f.tangent_info.green = s.green;
     pad_fields(f, PaddingOptions{});
 
     MapWriteOptions w;
     w.nthreads = threads;
+    w.curvature_scale = kDefaultCurvatureScalePercent / 100.0 * high.bounds().diagonal();
     w.options_text = fmt::format("source=demo samples=1 frame={} green={} high-patch={} front={:.9g} back={:.9g}",
                                  to_string(s.frame), to_string(s.green), to_string(s.refinement), r.distances.front,
                                  r.distances.back);
-    const std::vector<BakeMap> maps{BakeMap::Normal, BakeMap::Object, BakeMap::Polar, BakeMap::Cosine};
+    const std::map<std::string, std::string> ao_meta{{"relief:ao-rays", std::to_string(s.ao.rays)},
+                                                     {"relief:ao-distance", fmt::format("{:.9g}", r.ao_distance)}};
+    w.map_attributes[BakeMap::Ao] = ao_meta;
+    w.map_attributes[BakeMap::BentNormal] = ao_meta;
+    w.map_attributes[BakeMap::Thickness] = {{"relief:thickness-rays", std::to_string(s.thickness.rays)},
+                                            {"relief:thickness-distance", fmt::format("{:.9g}", r.thickness_distance)}};
+    const std::vector<BakeMap> maps = demo_bake_maps();
     const std::string main_path = path_prefix + "-normal.png";
     DemoBake out;
     out.paths = write_bake_maps(maps, f, main_path, w);
-    for (BakeMap m : maps) out.images.push_back(build_map_image(m, f, w, main_path));
+    for (BakeMap m : maps) {
+        out.images.push_back(build_map_image(m, f, w, main_path));
+        if (m == BakeMap::WorldPosition)  // world units: shown as 0.5 + 0.5 p (the assets lie within |p| < 1.4)
+            for (float& v : out.images.back().pixels) v = 0.5f + 0.5f * v;
+    }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.summary = fmt::format("{}x{}: {} rays, {} misses, {:.2f} s", size, size, st.rays, st.sample_misses, secs);
+    out.summary = fmt::format("{}x{}: {} rays + {} occlusion ({} per hit) + {} thickness ({} per hit), {} misses, "
+                              "{:.2f} s",
+                              size, size, st.rays, st.ao_rays, s.ao.rays, st.thickness_rays, s.thickness.rays,
+                              st.sample_misses, secs);
     return out;
 }
 

@@ -396,10 +396,12 @@ TEST(CurvatureValidation, SpheresAndToriAtSeveralTessellations) {
                     std::printf("%-16s %-15s %-10s %7zu vertices: relative error mean %.2e max %.2e\n", c.name,
                                 smooth ? "smooth normals" : "exact normals", std::string(to_string(method)).c_str(),
                                 mesh.positions.size(), e.mean, e.max);
-                    if (method == CurvatureMethod::Divergence && !smooth && !c.torus)
+                    if (method == CurvatureMethod::Divergence && !smooth && !c.torus) {
                         EXPECT_LT(e.max, 1e-5) << c.name << " " << n;  // the normal field is exact: 4e-8
-                    if (method == CurvatureMethod::Divergence && !smooth && c.torus)
+                    }
+                    if (method == CurvatureMethod::Divergence && !smooth && c.torus) {
                         EXPECT_LT(e.max, 40.0 / (n * n)) << n;  // second order: 3.4e-2 .. 5.4e-4
+                    }
                 }
 }
 
