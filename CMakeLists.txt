@@ -35,7 +35,7 @@ endfunction()
 relief_stage(relief_core core)
 target_link_libraries(relief_core
   PUBLIC glm::glm
-  PRIVATE OpenImageIO::OpenImageIO TBB::tbb fmt::fmt)
+  PRIVATE OpenImageIO::OpenImageIO TBB::tbb fmt::fmt ZLIB::ZLIB)
 target_compile_definitions(relief_core PRIVATE RELIEF_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(relief_core PUBLIC GLM_FORCE_XYZW_ONLY GLM_FORCE_CTOR_INIT)
 

@@ -43,3 +43,8 @@ if(RELIEF_BUILD_BENCH)
     relief_warnings(relief_bench)
   endif()
 endif()
+
+# relief_make_sculpt: the 4-million-triangle asset of docs/bake.md's whole-bake figures.
+add_executable(relief_make_sculpt ${CMAKE_CURRENT_SOURCE_DIR}/make_sculpt.cpp)
+target_link_libraries(relief_make_sculpt PRIVATE relief_mesh relief_core fmt::fmt)
+relief_warnings(relief_make_sculpt)

@@ -22,3 +22,5 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 # Trap D: OIIO bundles fmt with exceptions off; every file includes <fmt/format.h> first.
 find_package(fmt CONFIG REQUIRED)
+# zlib: relief's PNG encoder deflates strips on several threads (core/png_write.h).
+find_package(ZLIB REQUIRED)

@@ -4,6 +4,8 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/parallel.h"
+#include "core/png_write.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -68,7 +70,8 @@ template <class T>
 std::vector<T> quantize(const Image& img, bool dither) {
     constexpr float kMax = static_cast<float>(std::numeric_limits<T>::max());
     std::vector<T> out(img.pixels.size());
-    for (int y = 0; y < img.height; ++y) {
+    parallel_for(0, img.height, 16, [&](int64_t y0, int64_t y1) {
+    for (int y = int(y0); y < int(y1); ++y) {
         for (int x = 0; x < img.width; ++x) {
             for (int c = 0; c < img.channels; ++c) {
                 const std::size_t i = img.index(x, y, c);
@@ -84,6 +87,7 @@ std::vector<T> quantize(const Image& img, bool dither) {
             }
         }
     }
+    });
     return out;
 }
 
@@ -193,6 +197,33 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
     if (!out) throw Error(path + ": no image format writes this extension", ErrorKind::Output);
 
     const PixelType type = storable_type(lower_extension(path), options.pixel_type);
+    // 8- and 16-bit PNG of data (linear or untagged): relief's own encoder, which deflates
+    // on all cores (core/png_write.h); the same chunks OpenImageIO would write.
+    if (lower_extension(path) == ".png" && image.channels <= 4 && !options.png_via_oiio &&
+        (options.color_space.empty() || options.color_space == "Linear")) {
+        std::map<std::string, std::string> text = image.attributes;
+        for (const auto& [k, v] : options.attributes) text.insert_or_assign(k, v);
+        std::erase_if(text, [](const auto& kv) { return kv.first.rfind("file:", 0) == 0; });
+        const std::string description = text.empty() ? std::string() : encode_description(text);
+        if (!description.empty()) text["Description"] = description;
+        text["Software"] = "relief";
+        if (!options.color_space.empty()) text["oiio:ColorSpace"] = options.color_space;
+        PngEncoding enc;
+        enc.compression = options.png_compression;
+        enc.filter = options.png_filter;
+        if (type == PixelType::UInt8) {
+            const auto q = quantize<uint8_t>(image, options.dither);
+            write_png(target.temp_path(), image.width, image.height, image.channels, 8, q, text,
+                      options.color_space == "Linear", enc);
+        } else {
+            const auto q = quantize<uint16_t>(image, options.dither);
+            write_png(target.temp_path(), image.width, image.height, image.channels, 16,
+                      std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(q.data()), q.size() * 2), text,
+                      options.color_space == "Linear", enc);
+        }
+        target.commit();
+        return;
+    }
     OIIO::ImageSpec spec(image.width, image.height, image.channels, to_typedesc(type));
     if (image.channels == 2) spec.channelnames = {"R", "G"};
     std::map<std::string, std::string> attributes = image.attributes;

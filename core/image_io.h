@@ -30,6 +30,10 @@ struct ImageWriteOptions {
     /// or a sum); -1 = libpng's adaptive choice over all five. Smooth data maps compress as
     /// well with "up" alone, at less CPU.
     int png_filter = -1;
+    /// PNG through libpng (OpenImageIO's writer, one thread) instead of relief's encoder
+    /// (core/png_write.h, all cores): for comparisons. Other colour spaces than "Linear" and
+    /// none always go through OpenImageIO.
+    bool png_via_oiio = false;
     /// Metadata stored besides the image's own attributes (same key: these win).
     std::map<std::string, std::string> attributes;
 };
