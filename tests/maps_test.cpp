@@ -1,0 +1,268 @@
+// The maps around a hit as files (docs/maps.md section 6): names and paths, what `relief
+// bake --maps ao,...` writes (channels, metadata, ranges), that the normal map does not
+// change when they are requested, determinism, ids colours and their nearest padding, the
+// bent normal's direction beside a wall, and the options' errors.
+#include "bake/bake_maps.h"
+#include "bake/id_colors.h"
+#include "bake/normal_encoding.h"
+#include "bake/padding.h"
+#include "bake/ray_bake.h"
+#include "core/error.h"
+#include "core/image_io.h"
+#include "mesh/assets.h"
+#include "mesh/load.h"
+#include "tests/support/run_command.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <unistd.h>
+
+using namespace relief;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Dir {
+    fs::path path;
+    Dir() {
+        static int counter = 0;
+        path = fs::temp_directory_path() /
+               ("relief-maps-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+        fs::create_directories(path);
+    }
+    ~Dir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+std::pair<int, std::string> bake(const std::string& args) {
+    return tests::run_relief("bake " + args, tests::Capture::Both);
+}
+
+// A torus low poly over a finer torus, written once.
+const Dir& torus_files() {
+    static Dir d;
+    static bool written = false;
+    if (!written) {
+        write_obj(d / "low.obj", make_torus(32, 16, 1.0, 0.35));
+        write_ply(d / "high.ply", make_torus(128, 32, 1.0, 0.35));
+        written = true;
+    }
+    return d;
+}
+
+}  // namespace
+
+TEST(BakeMapsAround, NamesAndPaths) {
+    const auto maps = parse_bake_map_list("ao,bent-normal,thickness,curvature,position,world-position,world-normal,ids");
+    ASSERT_EQ(maps.size(), 8u);
+    EXPECT_EQ(maps[0], BakeMap::Ao);
+    EXPECT_EQ(maps[7], BakeMap::Ids);
+    EXPECT_EQ(bake_map_path("out/n.png", BakeMap::Ao), (fs::path("out") / "n_ao.png").string());
+    EXPECT_EQ(bake_map_path("out/n.png", BakeMap::WorldPosition), (fs::path("out") / "n_world-position.exr").string());
+    EXPECT_EQ(bake_map_path("n.tif", BakeMap::BentNormal), "n_bent-normal.tif");
+    EXPECT_THROW(parse_bake_map_list("ao,bent"), Error);
+}
+
+TEST(BakeMapsAround, EveryMapIsWrittenAndTheNormalMapDoesNotChange) {
+    const Dir& in = torus_files();
+    const Dir out;
+    const std::string base = in / "low.obj" + " --high " + in / "high.ply" + " --size 64 ";
+    const auto [rc, text] = bake(base + "-o " + out / "n.png" +
+                                 " --maps normal,ao,bent-normal,thickness,curvature,position,world-position,"
+                                 "world-normal,ids,mask --ao-rays 16 --thickness-rays 8 --ids mesh");
+    ASSERT_EQ(rc, 0) << text;
+    EXPECT_NE(text.find("occlusion"), std::string::npos) << text;
+    EXPECT_NE(text.find("thickness"), std::string::npos) << text;
+    const auto [rc1, text1] = bake(base + "-o " + out / "alone.png");
+    ASSERT_EQ(rc1, 0) << text1;
+    const Image n = read_image(out / "n.png"), alone = read_image(out / "alone.png");
+    EXPECT_EQ(n.pixels, alone.pixels);  // the same normals, whatever else the bake makes
+
+    struct Expect {
+        const char* file;
+        int channels;
+        const char* kind;
+        const char* key;  // a metadata key the map must carry
+    };
+    for (const Expect& e : {Expect{"n_ao.png", 1, "ao", "relief:ao-distance"},
+                            Expect{"n_bent-normal.png", 3, "bent-normal", "relief:frame"},
+                            Expect{"n_thickness.png", 1, "thickness", "relief:thickness-distance"},
+                            Expect{"n_curvature.png", 1, "curvature", "relief:curvature-scale"},
+                            Expect{"n_position.png", 3, "position", "relief:bounds-max"},
+                            Expect{"n_world-position.exr", 3, "world-position", "relief:units"},
+                            Expect{"n_world-normal.png", 3, "normal", "relief:map"},
+                            Expect{"n_ids.png", 3, "ids", "relief:ids"}}) {
+        const Image img = read_image(out / e.file);
+        EXPECT_EQ(img.width, 64) << e.file;
+        EXPECT_EQ(img.channels, e.channels) << e.file;
+        EXPECT_EQ(img.attribute("relief:kind"), e.kind) << e.file;
+        EXPECT_FALSE(img.attribute(e.key).empty()) << e.file << " " << e.key;
+    }
+    EXPECT_EQ(read_image(out / "n_world-position.exr").attribute("file:pixel_type"), "float");
+    // The torus is convex across its tube and hollow at its hole: AO below 1 somewhere, in
+    // [0, 1] everywhere; the world position on the surface (|distance to the core circle| = r).
+    const Image ao = read_image(out / "n_ao.png");
+    float lo = 1, hi = 0;
+    for (float v : ao.pixels) lo = std::min(lo, v), hi = std::max(hi, v);
+    EXPECT_LT(lo, 0.9f);
+    EXPECT_LE(hi, 1.0f);
+    EXPECT_GE(lo, 0.0f);
+    const Image wp = read_image(out / "n_world-position.exr"), mask = read_image(out / "n_mask.png");
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
+            if (mask.at(x, y) < 0.99f) continue;
+            const DVec3 p(wp.at(x, y, 0), wp.at(x, y, 1), wp.at(x, y, 2));
+            ASSERT_NEAR(std::hypot(std::hypot(p.x, p.y) - 1.0, p.z), 0.35, 2e-3) << x << "," << y;
+        }
+    // One mesh file: one colour, the one its name gets.
+    const Image ids = read_image(out / "n_ids.png");
+    const auto c = id_color("high");
+    for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(ids.at(10, 10, k), c[k]);
+    EXPECT_EQ(ids.attribute("relief:ids"), std::string("high=") + id_color_hex("high").data());
+}
+
+TEST(BakeMapsAround, DeterministicForAnyThreadCount) {
+    const Mesh low = make_torus(32, 16, 1.0, 0.35), high = make_torus(128, 32, 1.0, 0.35);
+    BakeSettings s;
+    s.width = s.height = 64;
+    s.samples = 2;
+    s.want_ao = s.want_bent = s.want_thickness = s.want_curvature = s.want_position = s.want_ids = true;
+    s.ao.rays = 8;
+    s.thickness.rays = 4;
+    s.nthreads = 1;
+    const BakeResult a = bake_from_high(low, nullptr, high, s);
+    s.nthreads = 2;
+    const BakeResult b = bake_from_high(low, nullptr, high, s);
+    for (auto field : {&BakeResult::ao, &BakeResult::bent, &BakeResult::thickness, &BakeResult::curvature,
+                       &BakeResult::position, &BakeResult::ids}) {
+        ASSERT_FALSE((a.*field).pixels.empty());
+        EXPECT_EQ((a.*field).pixels, (b.*field).pixels);
+    }
+    EXPECT_EQ(a.stats.ao_rays, b.stats.ao_rays);
+    EXPECT_EQ(a.stats.ao_rays, 8 * a.stats.samples);
+    EXPECT_EQ(a.stats.thickness_rays, 4 * a.stats.samples);
+}
+
+TEST(BakeMapsAround, IdColoursAreStableAndIdsAreNeverBlended) {
+    // FNV-1a 64 test vectors (Fowler, Noll, Vo: the reference implementation's).
+    EXPECT_EQ(stable_name_hash(""), 0xcbf29ce484222325ull);
+    EXPECT_EQ(stable_name_hash("a"), 0xaf63dc4c8601ec8cull);
+    EXPECT_EQ(stable_name_hash("foobar"), 0x85944171f73967e8ull);
+    std::set<std::string> hex;
+    for (const char* name : {"body", "eyes", "teeth", "belt", "buckle", "hair", "boots", "sword"}) {
+        const auto c = id_color(name);
+        EXPECT_EQ(c, id_color(std::string(name)));  // a function of the name alone
+        float mx = 0;
+        for (float v : c) {
+            EXPECT_FLOAT_EQ(v * 255.0f, std::round(v * 255.0f)) << name;  // 8-bit steps
+            mx = std::max(mx, v);
+        }
+        EXPECT_GE(mx, 0.6f) << name;  // never dark
+        hex.insert(id_color_hex(name).data());
+    }
+    EXPECT_EQ(hex.size(), 8u);
+    // Nearest padding: two islands of IDs 1 and 3 meet with no 2 between them.
+    Image ids(32, 4, 1, 0.0f);
+    std::vector<uint8_t> known(32 * 4, 0);
+    for (int y = 0; y < 4; ++y) {
+        for (int x = 2; x < 6; ++x) ids.at(x, y) = 1.0f, known[y * 32 + x] = 1;
+        for (int x = 26; x < 30; ++x) ids.at(x, y) = 3.0f, known[y * 32 + x] = 1;
+    }
+    for (PaddingMethod m : all_padding_methods()) {
+        Image img = ids;
+        PaddingOptions o;
+        o.method = m;
+        o.radius_px = kInfinitePadding;
+        pad_images({PadTarget{&img, 0, true}}, known, o);
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < 32; ++x) {
+                const float v = img.at(x, y);
+                EXPECT_TRUE(v == 1.0f || v == 3.0f) << x << " " << v;
+                EXPECT_EQ(v, x < 16 ? 1.0f : 3.0f) << x;  // the nearest island's
+            }
+    }
+}
+
+TEST(BakeMapsAround, BentNormalsLeanAwayFromAWall) {
+    // A floor (z = 0, x in [0.05, 1]) beside a wall standing at x = 0: the open directions
+    // lean to +x, which the floor's MikkTSpace frame calls +u.
+    Mesh low, high;
+    low.name = "floor";
+    low.positions = {{0.05f, -0.25f, 0}, {1, -0.25f, 0}, {1, 0.25f, 0}, {0.05f, 0.25f, 0}};
+    low.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    low.normals = {{0, 0, 1}};
+    low.triangles = {{0, 1, 2}, {0, 2, 3}};
+    low.uv_tris = low.triangles;
+    low.normal_tris = {{0, 0, 0}, {0, 0, 0}};
+    high.name = "wall";
+    high.positions = {{0, -3, 0}, {3, -3, 0}, {3, 3, 0}, {0, 3, 0}, {0, -3, 3}, {0, 3, 3}};
+    high.normals = {{0, 0, 1}, {1, 0, 0}};
+    high.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 5}, {0, 5, 4}};
+    high.normal_tris = {{0, 0, 0}, {0, 0, 0}, {1, 1, 1}, {1, 1, 1}};
+    BakeSettings s;
+    s.width = 32;
+    s.height = 8;
+    s.want_bent = s.want_ao = true;
+    s.ao.rays = 256;
+    s.ao.distance = 1.0;
+    s.front_world = s.back_world = 0.01;
+    const BakeResult r = bake_from_high(low, nullptr, high, s);
+    int n = 0;
+    for (std::size_t i = 0; i < r.texel_state.size(); ++i) {
+        if (r.texel_state[i] != TexelState::Baked) continue;
+        const float* b = &r.bent.pixels[3 * i];
+        // Towards +u, away from the wall, where the wall occludes more than the noise (the
+        // far texels, 0.95 from it, see it in 0.1 % of their rays).
+        if (r.ao.pixels[i] < 0.98f) {
+            EXPECT_GT(b[0], 0.0f) << i;
+        }
+        EXPECT_NEAR(b[1], 0.0f, 0.05f) << i;     // not along the wall
+        EXPECT_NEAR(b[0] * b[0] + b[1] * b[1] + b[2] * b[2], 1.0f, 1e-5f);
+        ++n;
+    }
+    EXPECT_EQ(n, 32 * 8);
+}
+
+TEST(BakeMapsAround, BadOptionsAndMapsThatNeedAHighPoly) {
+    const Dir& in = torus_files();
+    const Dir out;
+    const std::string base = in / "low.obj" + " --high " + in / "high.ply" + " --size 16 -o " + out / "n.png";
+    struct Case {
+        std::string args;
+        int rc;
+        const char* message;
+    };
+    for (const Case& c : {Case{base + " --maps ao --ao-rays 0", 2, "--ao-rays"},
+                          Case{base + " --maps ao --ao-distance 0", 2, "--ao-distance"},
+                          Case{base + " --maps ao --ao-distance -1", 2, "--ao-distance"},
+                          Case{base + " --maps ao --ao-distance 5%x", 2, "--ao-distance"},
+                          Case{base + " --maps ao --ao-ground-plane w", 2, "--ao-ground-plane"},
+                          Case{base + " --maps thickness --thickness-distance nan", 2, "--thickness-distance"},
+                          Case{base + " --maps curvature --curvature-scale 0%", 2, "--curvature-scale"},
+                          Case{base + " --png-compression 10", 2, "--png-compression"},
+                          Case{base + " --png-filter fast", 2, "--png-filter"},
+                          Case{base + " --maps bent", 2, "unknown map 'bent'"}}) {
+        const auto [rc, text] = bake(c.args);
+        EXPECT_EQ(rc, c.rc) << c.args << "\n" << text;
+        EXPECT_NE(text.find(c.message), std::string::npos) << c.args << "\n" << text;
+    }
+    // Distances as percentages of the diagonal, and PNG settings, are accepted.
+    const auto [rc, text] = bake(base + " --maps ao,curvature --ao-distance 10% --curvature-scale 5% --ao-rays 4 "
+                                        "--png-compression 6 --png-filter adaptive --ao-ground-plane z");
+    EXPECT_EQ(rc, 0) << text;
+    EXPECT_NE(text.find("ground plane facing +z"), std::string::npos) << text;
+    // A height-map conversion has no high poly to look around.
+    Image h(16, 16, 1, 0.5f);
+    write_image(out / "h.png", h);
+    const auto [rc2, text2] = bake("--height " + out / "h.png" + " -o " + out / "hn.png" + " --maps normal,ao");
+    EXPECT_EQ(rc2, 2) << text2;
+    EXPECT_NE(text2.find("needs a ray bake from a high poly"), std::string::npos) << text2;
+    EXPECT_FALSE(fs::exists(out / "hn.png"));
+}
