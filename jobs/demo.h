@@ -29,10 +29,12 @@ JobResult run(const DemoJob& job, const JobContext& ctx = {});
 /// The meshes a demo run wrote (for `relief info`).
 std::vector<std::string> demo_mesh_paths(const JobResult& r);
 
-/// Rays per hit of the demo's ambient-occlusion and thickness maps (fewer than a bake's
-/// defaults: the contact sheet shrinks each map 2x, which averages the noise away).
-constexpr int kDemoAoRays = 32;
-constexpr int kDemoThicknessRays = 16;
+/// Rays per hit of the demo's ambient-occlusion and thickness maps, far fewer than a bake's
+/// defaults (64, 32) to keep `relief demo` quick: the contact sheet shrinks each 512^2 map to
+/// 192^2, averaging ~7 texels' rays, and a thickness ray, which crosses the object's inside,
+/// costs about four occlusion rays. The files are noisier than a default bake's.
+constexpr int kDemoAoRays = 16;
+constexpr int kDemoThicknessRays = 4;
 
 /// The maps every demo bake writes, in contact-sheet order.
 std::vector<BakeMap> demo_bake_maps();

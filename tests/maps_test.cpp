@@ -9,6 +9,7 @@
 #include "bake/ray_bake.h"
 #include "core/error.h"
 #include "core/image_io.h"
+#include "jobs/bake_job.h"
 #include "mesh/assets.h"
 #include "mesh/load.h"
 #include "tests/support/run_command.h"
@@ -231,29 +232,42 @@ TEST(BakeMapsAround, BentNormalsLeanAwayFromAWall) {
 }
 
 TEST(BakeMapsAround, BadOptionsAndMapsThatNeedAHighPoly) {
+    // Through the option table (what the command line, manifests and describe use).
+    struct Case {
+        const char* option;
+        const char* value;
+    };
+    for (const Case& c : {Case{"ao-rays", "0"}, Case{"ao-rays", "4097"}, Case{"ao-distance", "0"},
+                          Case{"ao-distance", "-1"}, Case{"ao-distance", "5%x"}, Case{"ao-distance", "inf"},
+                          Case{"ao-ground-plane", "w"}, Case{"thickness-distance", "nan"},
+                          Case{"curvature-scale", "0%"}, Case{"curvature-method", "mean"}, Case{"ids", "colour"},
+                          Case{"png-compression", "10"}, Case{"png-filter", "fast"}, Case{"maps", "ao,bent"}}) {
+        jobs::BakeJob job;
+        const auto* o = jobs::find_option(jobs::bake_job_options(), c.option);
+        ASSERT_NE(o, nullptr) << c.option;
+        try {
+            o->set(job, c.value);
+            ADD_FAILURE() << c.option << " " << c.value << " accepted";
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::Usage);
+            EXPECT_NE(std::string(e.what()).find(std::string("--") + c.option), std::string::npos) << e.what();
+        }
+    }
+    // Percentages of the diagonal read back as written.
+    jobs::BakeJob job;
+    const auto* ao = jobs::find_option(jobs::bake_job_options(), "ao-distance");
+    ao->set(job, "12.5%");
+    EXPECT_EQ(ao->get(job), "12.5%");
+    ASSERT_TRUE(job.ao_distance);
+    EXPECT_DOUBLE_EQ(job.ao_distance->resolve(2.0), 0.25);
+
     const Dir& in = torus_files();
     const Dir out;
     const std::string base = in / "low.obj" + " --high " + in / "high.ply" + " --size 16 -o " + out / "n.png";
-    struct Case {
-        std::string args;
-        int rc;
-        const char* message;
-    };
-    for (const Case& c : {Case{base + " --maps ao --ao-rays 0", 2, "--ao-rays"},
-                          Case{base + " --maps ao --ao-distance 0", 2, "--ao-distance"},
-                          Case{base + " --maps ao --ao-distance -1", 2, "--ao-distance"},
-                          Case{base + " --maps ao --ao-distance 5%x", 2, "--ao-distance"},
-                          Case{base + " --maps ao --ao-ground-plane w", 2, "--ao-ground-plane"},
-                          Case{base + " --maps thickness --thickness-distance nan", 2, "--thickness-distance"},
-                          Case{base + " --maps curvature --curvature-scale 0%", 2, "--curvature-scale"},
-                          Case{base + " --png-compression 10", 2, "--png-compression"},
-                          Case{base + " --png-filter fast", 2, "--png-filter"},
-                          Case{base + " --maps bent", 2, "unknown map 'bent'"}}) {
-        const auto [rc, text] = bake(c.args);
-        EXPECT_EQ(rc, c.rc) << c.args << "\n" << text;
-        EXPECT_NE(text.find(c.message), std::string::npos) << c.args << "\n" << text;
-    }
-    // Distances as percentages of the diagonal, and PNG settings, are accepted.
+    const auto [rc0, text0] = bake(base + " --maps ao --ao-rays 0");
+    EXPECT_EQ(rc0, 2) << text0;
+    EXPECT_NE(text0.find("--ao-rays"), std::string::npos) << text0;
+    // Distances as percentages of the diagonal, a ground plane and PNG settings work.
     const auto [rc, text] = bake(base + " --maps ao,curvature --ao-distance 10% --curvature-scale 5% --ao-rays 4 "
                                         "--png-compression 6 --png-filter adaptive --ao-ground-plane z");
     EXPECT_EQ(rc, 0) << text;
