@@ -370,9 +370,9 @@ std::vector<std::string> write_bake_maps(const std::vector<BakeMap>& maps, const
                 if (m == BakeMap::Mask) w.pixel_type = PixelType::UInt8;
                 w.dither = o.dither && m != BakeMap::Mask;
                 w.color_space = "Linear";
-                // Data maps: zlib level 6 saves ~7 % over level 1 at twice the time, and the "up"
-                // filter alone compresses smooth normals as well as libpng's adaptive search
-                // (docs/bake.md, "Writing PNG").
+                // --png-compression / --png-filter (default level 2, "up": as fast as level 1,
+                // 5.5 % above level 6 with adaptive filters at a fifth of its time;
+                // docs/bake.md, "Writing PNG").
                 w.png_compression = o.png_compression;
                 w.png_filter = o.png_filter;
                 write_image(path, img, w);

@@ -23,8 +23,9 @@ struct ImageWriteOptions {
     /// Colour space recorded in the file ("oiio:ColorSpace"); empty records none. Data
     /// maps (normals, heights) are written as "Linear" by their writers, previews "sRGB".
     std::string color_space;
-    /// zlib level for PNG, 0..9; -1 = OpenImageIO's default (6). Baked maps use 1: a
-    /// 2048^2 16-bit normal map then writes about 2x faster for ~7 % more bytes.
+    /// zlib level for PNG, 0..9; -1 = OpenImageIO's default (6). Baked maps use 2 by default
+    /// (--png-compression): a 2048^2 16-bit normal map writes ~4.5x faster than at the
+    /// default for ~5.5 % more bytes (docs/bake.md, "Writing PNG").
     int png_compression = -1;
     /// libpng row filters to try ("png:filter": 8 none, 16 sub, 32 up, 64 average, 128 Paeth,
     /// or a sum); -1 = libpng's adaptive choice over all five. Smooth data maps compress as
