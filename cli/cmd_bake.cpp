@@ -10,7 +10,8 @@ namespace relief::cli {
 namespace {
 
 Action setup_bake(CLI::App& app, const GlobalOptions& g) {
-    auto* cmd = app.add_subcommand("bake", "Bake normal maps (and polar, cosine, object-space maps) from a high "
+    auto* cmd = app.add_subcommand("bake", "Bake normal maps (and polar, cosine, object-space, ambient-occlusion, "
+                                           "bent-normal, thickness, curvature, position and ID maps) from a high "
                                            "poly by ray casting, or from a height map");
     auto options = bind_job_options(cmd, jobs::bake_job_options());
     return [cmd, options, &g]() -> int {
