@@ -503,7 +503,7 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
     const auto high_p = [&](uint32_t prim, int k) { return DVec3(high.position(prim, k)); };
     const auto high_n = [&](uint32_t prim, int k) { return DVec3(high.normal(prim, k)); };
 
-    // An object-space direction in the map's tangent frame at a sample (as the normals).
+    // An object-space direction in the map's tangent frame at a sample (normals, bent normals).
     const auto to_tangent = [&](const LowTri& lt, const SampleRef& sr, const DVec3& v) {
         DVec3 local;
         if (s.frame == TangentFrame::MikkTSpace) {
@@ -688,18 +688,7 @@ BakeResult bake_from_high(const Mesh& low, const Mesh* cage, const Mesh& high, c
                 }
                 const LowTri& lt = tris[sr.tri];
                 Acc& a = acc[sr.texel];
-                if (s.want_tangent) {
-                    DVec3 local;
-                    if (s.frame == TangentFrame::MikkTSpace) {
-                        local = mikk_local(lt, sr.bary, nh);
-                    } else {
-                        const Frame f = normal_only_frame(Vec3(sr.n));
-                        local = glm::normalize(
-                            DVec3(glm::dot(nh, DVec3(f.t)), glm::dot(nh, DVec3(f.b)), glm::dot(nh, DVec3(f.n))));
-                    }
-                    if (s.green == GreenConvention::DirectX) local.y = -local.y;
-                    a.tan += local;
-                }
+                if (s.want_tangent) a.tan += to_tangent(lt, sr, nh);
                 a.obj += nh;
                 a.dist += sr.l0 - t_hit;
                 ++a.hits;
