@@ -139,14 +139,17 @@ TEST(BakeMapsAround, DeterministicForAnyThreadCount) {
     s.thickness.rays = 4;
     s.nthreads = 1;
     const BakeResult a = bake_from_high(low, nullptr, high, s);
-    s.nthreads = 2;
-    const BakeResult b = bake_from_high(low, nullptr, high, s);
-    for (auto field : {&BakeResult::ao, &BakeResult::bent, &BakeResult::thickness, &BakeResult::curvature,
-                       &BakeResult::position, &BakeResult::ids}) {
-        ASSERT_FALSE((a.*field).pixels.empty());
-        EXPECT_EQ((a.*field).pixels, (b.*field).pixels);
+    // 2 threads, and 5 (more threads than cores: tiles then change hands in other orders).
+    for (const int threads : {2, 5}) {
+        s.nthreads = threads;
+        const BakeResult b = bake_from_high(low, nullptr, high, s);
+        for (auto field : {&BakeResult::ao, &BakeResult::bent, &BakeResult::thickness, &BakeResult::curvature,
+                           &BakeResult::position, &BakeResult::ids}) {
+            ASSERT_FALSE((a.*field).pixels.empty());
+            EXPECT_EQ((a.*field).pixels, (b.*field).pixels) << threads << " threads";
+        }
+        EXPECT_EQ(a.stats.ao_rays, b.stats.ao_rays);
     }
-    EXPECT_EQ(a.stats.ao_rays, b.stats.ao_rays);
     EXPECT_EQ(a.stats.ao_rays, 8 * a.stats.samples);
     EXPECT_EQ(a.stats.thickness_rays, 4 * a.stats.samples);
 }
