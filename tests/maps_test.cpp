@@ -18,6 +18,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <regex>
 #include <set>
 #include <string>
 #include <unistd.h>
@@ -46,12 +47,15 @@ std::pair<int, std::string> bake(const std::string& args) {
     return tests::run_relief("bake " + args, tests::Capture::Both);
 }
 
-// A torus low poly over a finer torus, written once.
+// A torus low poly (its UVs in three quarters of the square) over a finer torus, written once.
 const Dir& torus_files() {
     static Dir d;
     static bool written = false;
     if (!written) {
-        write_obj(d / "low.obj", make_torus(32, 16, 1.0, 0.35));
+        // UVs in [0, 0.75]^2: the rest of the map is padding.
+        Mesh low = make_torus(32, 16, 1.0, 0.35);
+        for (Vec2& uv : low.uvs) uv *= 0.75f;
+        write_obj(d / "low.obj", low);
         write_ply(d / "high.ply", make_torus(128, 32, 1.0, 0.35));
         written = true;
     }
@@ -122,6 +126,19 @@ TEST(BakeMapsAround, EveryMapIsWrittenAndTheNormalMapDoesNotChange) {
             const DVec3 p(wp.at(x, y, 0), wp.at(x, y, 1), wp.at(x, y, 2));
             ASSERT_NEAR(std::hypot(std::hypot(p.x, p.y) - 1.0, p.z), 0.35, 2e-3) << x << "," << y;
         }
+    // Padding fills the holes of every map (an unfilled hole reads 0; the torus sees sky
+    // everywhere, and no hit lies on the tube's core circle).
+    int holes = 0;
+    const Image thick = read_image(out / "n_thickness.png"), pos = read_image(out / "n_position.png");
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
+            if (mask.at(x, y) > 0.01f) continue;
+            ++holes;
+            EXPECT_GT(ao.at(x, y), 0.0f) << x << "," << y;
+            EXPECT_GT(thick.at(x, y), 0.0f) << x << "," << y;
+            EXPECT_GT(pos.at(x, y, 0) + pos.at(x, y, 1) + pos.at(x, y, 2), 0.0f) << x << "," << y;
+        }
+    EXPECT_GT(holes, 1500);  // 1 - 0.75^2 of 4096 texels = 1792
     // One mesh file: one colour, the one its name gets.
     const Image ids = read_image(out / "n_ids.png");
     const auto c = id_color("high");
@@ -275,6 +292,20 @@ TEST(BakeMapsAround, BadOptionsAndMapsThatNeedAHighPoly) {
                                         "--png-compression 6 --png-filter adaptive --ao-ground-plane z");
     EXPECT_EQ(rc, 0) << text;
     EXPECT_NE(text.find("ground plane facing +z"), std::string::npos) << text;
+    EXPECT_EQ(read_image(out / "n_ao.png").attribute("file:pixel_type"), "uint16");  // the PNG default
+    // --depth and --samples reach every map: 8-bit files, 2x2 samples each casting its rays.
+    const auto [rc8, text8] = bake(base + " --maps ao,thickness,curvature,position,bent-normal --ao-rays 4 "
+                                          "--thickness-rays 2 --depth 8 --samples 2");
+    ASSERT_EQ(rc8, 0) << text8;
+    for (const char* f : {"n_ao.png", "n_thickness.png", "n_curvature.png", "n_position.png", "n_bent-normal.png"})
+        EXPECT_EQ(read_image(out / f).attribute("file:pixel_type"), "uint8") << f;
+    EXPECT_NE(text8.find("2x2 samples"), std::string::npos) << text8;
+    // "N rays + M occlusion": each hit sample casts its 4 AO rays.
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(text8, m, std::regex("([0-9,]+) rays \\+ ([0-9,]+) occlusion"))) << text8;
+    const auto number = [](std::string t) { return std::stoll(std::regex_replace(t, std::regex(","), "")); };
+    EXPECT_GT(number(m[1]), 16 * 16);  // more hit samples than texels
+    EXPECT_EQ(number(m[2]), 4 * number(m[1]));
     // A height-map conversion has no high poly to look around.
     Image h(16, 16, 1, 0.5f);
     write_image(out / "h.png", h);
