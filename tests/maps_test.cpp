@@ -13,6 +13,7 @@
 #include "mesh/assets.h"
 #include "mesh/load.h"
 #include "tests/support/run_command.h"
+#include "tests/support/temp_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -21,27 +22,13 @@
 #include <regex>
 #include <set>
 #include <string>
-#include <unistd.h>
 
 using namespace relief;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Dir {
-    fs::path path;
-    Dir() {
-        static int counter = 0;
-        path = fs::temp_directory_path() /
-               ("relief-maps-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-        fs::create_directories(path);
-    }
-    ~Dir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
+using Dir = tests::TempDir;
 
 std::pair<int, std::string> bake(const std::string& args) {
     return tests::run_relief("bake " + args, tests::Capture::Both);
@@ -49,7 +36,7 @@ std::pair<int, std::string> bake(const std::string& args) {
 
 // A torus low poly (its UVs in three quarters of the square) over a finer torus, written once.
 const Dir& torus_files() {
-    static Dir d;
+    static const Dir d("maps");
     static bool written = false;
     if (!written) {
         // UVs in [0, 0.75]^2: the rest of the map is padding.
@@ -77,7 +64,7 @@ TEST(BakeMapsAround, NamesAndPaths) {
 
 TEST(BakeMapsAround, EveryMapIsWrittenAndTheNormalMapDoesNotChange) {
     const Dir& in = torus_files();
-    const Dir out;
+    const Dir out("maps");
     const std::string base = in / "low.obj" + " --high " + in / "high.ply" + " --size 64 ";
     const auto [rc, text] = bake(base + "-o " + out / "n.png" +
                                  " --maps normal,ao,bent-normal,thickness,curvature,position,world-position,"
@@ -282,7 +269,7 @@ TEST(BakeMapsAround, BadOptionsAndMapsThatNeedAHighPoly) {
     EXPECT_DOUBLE_EQ(job.ao_distance->resolve(2.0), 0.25);
 
     const Dir& in = torus_files();
-    const Dir out;
+    const Dir out("maps");
     const std::string base = in / "low.obj" + " --high " + in / "high.ply" + " --size 16 -o " + out / "n.png";
     const auto [rc0, text0] = bake(base + " --maps ao --ao-rays 0");
     EXPECT_EQ(rc0, 2) << text0;

@@ -5,6 +5,8 @@
 #include "core/image_io.h"
 #include "core/png_write.h"
 
+#include "tests/support/temp_dir.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,20 +14,16 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 using namespace relief;
 namespace fs = std::filesystem;
 
 namespace {
 
+// One scratch directory for the suite, removed at exit.
 fs::path test_dir() {
-    static const fs::path d = [] {
-        fs::path p = fs::temp_directory_path() / ("relief-png-test-" + std::to_string(getpid()));
-        fs::create_directories(p);
-        return p;
-    }();
-    return d;
+    static const tests::TempDir d("png-write");
+    return d.path();
 }
 
 // Smooth gradients with noise and edges: something every filter has work on. Height 150:
@@ -113,5 +111,4 @@ TEST(PngWrite, SameBytesForAnyThreadCountAndErrorsNameTheFile) {
     }
     EXPECT_THROW(write_png((test_dir() / "bad.png").string(), 4, 4, 5, 16, raw, {}, true, {}), Error);
     EXPECT_THROW(write_png((test_dir() / "bad.png").string(), 4, 4, 3, 16, raw, {}, true, {}), Error);  // size
-    fs::remove_all(test_dir());
 }
