@@ -2,6 +2,7 @@
 
 #include "core/png_write.h"
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
 
@@ -9,8 +10,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <vector>
@@ -26,21 +25,14 @@ void put32(std::vector<uint8_t>& v, uint32_t x) {
     v.push_back(uint8_t(x));
 }
 
-// Writes whole chunks to a FILE, checking every write.
+// Writes whole chunks to an AtomicOutput (whose write() checks every write(2) and names
+// the target).
 class ChunkWriter {
 public:
-    ChunkWriter(const std::string& path) : m_path(path), m_file(std::fopen(path.c_str(), "wb")) {
-        if (!m_file) throw Error(path + ": cannot open for writing: " + std::strerror(errno), ErrorKind::Output);
-    }
-    ~ChunkWriter() {
-        if (m_file) std::fclose(m_file);
-    }
-    ChunkWriter(const ChunkWriter&) = delete;
-    ChunkWriter& operator=(const ChunkWriter&) = delete;
+    explicit ChunkWriter(AtomicOutput& out) : m_out(out) {}
 
     void raw(const void* data, std::size_t n) {
-        if (n && std::fwrite(data, 1, n, m_file) != n)
-            throw Error(m_path + ": write failed: " + std::strerror(errno), ErrorKind::Output);
+        if (n) m_out.write(data, n);
     }
     void chunk(const char type[4], const uint8_t* data, std::size_t n) {
         std::array<uint8_t, 8> head{uint8_t(n >> 24), uint8_t(n >> 16), uint8_t(n >> 8), uint8_t(n),
@@ -52,19 +44,9 @@ public:
         const std::array<uint8_t, 4> c{uint8_t(crc >> 24), uint8_t(crc >> 16), uint8_t(crc >> 8), uint8_t(crc)};
         raw(c.data(), c.size());
     }
-    void close() {
-        FILE* f = m_file;
-        m_file = nullptr;
-        if (std::fflush(f) != 0 || std::ferror(f)) {
-            std::fclose(f);
-            throw Error(m_path + ": write failed: " + std::strerror(errno), ErrorKind::Output);
-        }
-        if (std::fclose(f) != 0) throw Error(m_path + ": close failed: " + std::strerror(errno), ErrorKind::Output);
-    }
 
 private:
-    std::string m_path;
-    FILE* m_file = nullptr;
+    AtomicOutput& m_out;
 };
 
 inline uint8_t paeth(int a, int b, int c) {
@@ -106,6 +88,14 @@ uint64_t filter_cost(const uint8_t* out, std::size_t n) {
 
 void write_png(const std::string& path, int width, int height, int channels, int bits, std::span<const uint8_t> samples,
                const std::map<std::string, std::string>& attributes, bool linear, const PngEncoding& enc) {
+    AtomicOutput out(path);
+    write_png(out, width, height, channels, bits, samples, attributes, linear, enc);
+    out.commit();
+}
+
+void write_png(AtomicOutput& out, int width, int height, int channels, int bits, std::span<const uint8_t> samples,
+               const std::map<std::string, std::string>& attributes, bool linear, const PngEncoding& enc) {
+    const std::string& path = out.target_path();
     if (width <= 0 || height <= 0 || channels < 1 || channels > 4 || (bits != 8 && bits != 16))
         throw Error(fmt::format("write_png: {}x{} with {} channels of {} bits cannot be a PNG", width, height,
                                 channels, bits),
@@ -214,7 +204,7 @@ void write_png(const std::string& path, int width, int height, int channels, int
     }
 
     // ---- the file ---------------------------------------------------------------------------
-    ChunkWriter w(path);
+    ChunkWriter w(out);
     static constexpr uint8_t kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
     w.raw(kSignature, 8);
     std::vector<uint8_t> b;
@@ -261,7 +251,6 @@ void write_png(const std::string& path, int width, int height, int channels, int
     put32(idat, uint32_t(adler));
     emit(true);
     w.chunk("IEND", nullptr, 0);
-    w.close();
 }
 
 }  // namespace relief

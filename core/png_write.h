@@ -22,6 +22,8 @@
 
 namespace relief {
 
+class AtomicOutput;
+
 /// Rows per independently compressed strip.
 constexpr int kPngStripRows = 64;
 
@@ -35,10 +37,14 @@ struct PngEncoding {
 };
 
 /// Writes `samples` (row-major, top row first, `channels` interleaved, 1..4 channels;
-/// 8-bit if `bits` is 8, else 16-bit in native byte order) to `path` as a PNG: grey, grey +
-/// alpha, RGB or RGBA, alpha unassociated. `attributes` become tEXt chunks (in map order);
-/// `linear` adds gAMA 1.0. Throws relief::Error (kind Output) naming `path` when a write
-/// fails, (Internal) for inconsistent arguments.
+/// 8-bit if `bits` is 8, else 16-bit in native byte order) into `out`'s temporary as a PNG:
+/// grey, grey + alpha, RGB or RGBA, alpha unassociated. `attributes` become tEXt chunks (in
+/// map order); `linear` adds gAMA 1.0. The caller commits `out`. Throws relief::Error (kind
+/// Output) naming the target when a write fails, (Internal) for inconsistent arguments.
+void write_png(AtomicOutput& out, int width, int height, int channels, int bits, std::span<const uint8_t> samples,
+               const std::map<std::string, std::string>& attributes, bool linear, const PngEncoding& encoding);
+
+/// The same to `path`, atomically (a temporary beside it, renamed over it when complete).
 void write_png(const std::string& path, int width, int height, int channels, int bits,
                std::span<const uint8_t> samples, const std::map<std::string, std::string>& attributes, bool linear,
                const PngEncoding& encoding);
