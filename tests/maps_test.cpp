@@ -3,6 +3,7 @@
 // change when they are requested, determinism, ids colours and their nearest padding, the
 // bent normal's direction beside a wall, and the options' errors.
 #include "bake/bake_maps.h"
+#include "bake/bake_memory.h"
 #include "bake/id_colors.h"
 #include "bake/normal_encoding.h"
 #include "bake/padding.h"
@@ -12,6 +13,7 @@
 #include "jobs/bake_job.h"
 #include "mesh/assets.h"
 #include "mesh/load.h"
+#include "tests/support/fork_relief.h"
 #include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
 
@@ -300,4 +302,48 @@ TEST(BakeMapsAround, BadOptionsAndMapsThatNeedAHighPoly) {
     EXPECT_EQ(rc2, 2) << text2;
     EXPECT_NE(text2.find("needs a ray bake from a high poly"), std::string::npos) << text2;
     EXPECT_FALSE(fs::exists(out / "hn.png"));
+}
+
+// A suite of its own (its own ctest process, small when it forks: a forked child's peak
+// counts the parent's pages). The estimate with every hit map bounds the measured peak of
+// such a bake, and counts what the maps add.
+TEST(HitMapsMemory, TheEstimateBoundsABakeOfEveryMap) {
+    const Dir d("maps-memory");
+    const Mesh low = make_torus(32, 16, 1.0, 0.35), high = make_torus(256, 64, 1.0, 0.35);
+    write_obj(d / "low.obj", low);
+    write_ply(d / "high.ply", high);
+    const int size = 1024;
+    const auto r = tests::fork_relief({"bake", d / "low.obj", "--high", d / "high.ply", "--size", std::to_string(size),
+                                       "-o", d / "n.png", "--maps",
+                                       "normal,ao,bent-normal,thickness,curvature,position,world-position,ids", "--ao-rays",
+                                       "1", "--thickness-rays", "1", "-q", "-j", "2"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto r0 = tests::fork_relief({"bake", d / "low.obj", "--high", d / "high.ply", "--size",
+                                        std::to_string(size), "-o", d / "n0.png", "-q", "-j", "2"});
+    ASSERT_EQ(r0.exit_code, 0) << r0.err;
+    BakeMemoryInputs m;
+    m.width = m.height = size;
+    m.low_vertices = int64_t(low.positions.size());
+    m.low_triangles = int64_t(low.triangles.size());
+    m.high_vertices = int64_t(high.positions.size());
+    m.high_triangles = int64_t(high.triangles.size());
+    m.write_threads = 2;
+    const double normal_only = double(estimate_bake_memory(m));
+    m.maps_written = 8;
+    const double without = double(estimate_bake_memory(m));
+    m.hit_map_floats = 1 + 3 + 1 + 1 + 3 + 1;
+    m.vertex_curvature = true;
+    const double estimate = double(estimate_bake_memory(m)), measured = double(r.maxrss_kb) * 1024;
+    const double measured0 = double(r0.maxrss_kb) * 1024;
+    std::printf("[ measured ] every hit map at %d^2: estimate %.0f MiB (%.0f without the hit maps), peak %.0f MiB; "
+                "the normal map alone: estimate %.0f MiB, peak %.0f MiB\n",
+                size, estimate / 1048576, without / 1048576, measured / 1048576, normal_only / 1048576,
+                measured0 / 1048576);
+    EXPECT_GE(estimate - without, 40.0 * size * size);  // ten floats per texel at least
+    EXPECT_GE(estimate, measured);
+    EXPECT_LE(estimate, 3.0 * measured);
+    // What the maps add against what the estimate adds for them (measured 1.05x under load:
+    // the terms are the fields the maps really hold, give or take transient buffers).
+    EXPECT_LE(measured - measured0, 1.25 * (estimate - normal_only));
+    EXPECT_GE(measured - measured0, 0.5 * (estimate - normal_only));
 }
