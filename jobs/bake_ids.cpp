@@ -9,12 +9,20 @@ namespace relief::jobs {
 HighPolyIds high_poly_ids(const Mesh& high, const std::string& path, IdSource source) {
     HighPolyIds ids;
     const std::string stem = std::filesystem::path(path).stem().string();
-    if (source != IdSource::Mesh)
-        ids.warnings.push_back(fmt::format("{}: --ids {}: this build reads no {} names from mesh files; the ids map "
-                                           "has one colour for the whole file ('{}')",
+    const TriangleNames* table = source == IdSource::Material ? &high.materials
+                                 : source == IdSource::Object ? &high.objects
+                                 : source == IdSource::Group  ? &high.groups
+                                                              : nullptr;
+    if (table && !table->empty() && !(table->names.size() == 1 && table->names[0].empty())) {
+        ids.names = table->names;
+        ids.of_triangle = table->of_triangle;
+        return ids;
+    }
+    if (table)
+        ids.warnings.push_back(fmt::format("{}: --ids {}: the mesh has no {} names; the ids map has one colour for "
+                                           "the whole file ('{}')",
                                            path, to_string(source), to_string(source), stem));
     ids.names.push_back(stem);
-    (void)high;
     return ids;
 }
 

@@ -2,9 +2,10 @@
 # Fuzzes relief's readers with libFuzzer + ASan/UBSan (clang from Debian's clang and
 # libclang-rt-14-dev, installed by scripts/install-deps.sh). Targets (fuzz/):
 #   fuzz_mesh         the OBJ and PLY readers
+#   fuzz_gltf         the glTF 2.0 / GLB reader (JSON through TinyGLTF, relief's accessor checks)
 #   fuzz_image        image reading and its validation as a height map and a normal map
 #   fuzz_bake_height  `relief bake --height` end to end on tiny maps (the library's bake job)
-# Usage: scripts/fuzz.sh [seconds per target] [target...]   (default 60, all three)
+# Usage: scripts/fuzz.sh [seconds per target] [target...]   (default 60, all four)
 # Seeds: fuzz/corpus/<target>/ (in the repository) plus tests/data; findings are written to
 # build-fuzz/findings/<target>/ (add each to fuzz/corpus/<target>/ once fixed).
 set -euo pipefail
@@ -12,7 +13,7 @@ cd "$(dirname "$0")/.."
 secs=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_mesh fuzz_image fuzz_bake_height)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_mesh fuzz_gltf fuzz_image fuzz_bake_height)
 # clang and its libFuzzer runtime are only needed here (not by the build or CI): installed on
 # first use, like scripts/install-deps.sh installs the rest.
 if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then

@@ -10,6 +10,7 @@
 #include "bake/ray_bake.h"
 #include "core/error.h"
 #include "core/image_io.h"
+#include "jobs/bake_ids.h"
 #include "jobs/bake_job.h"
 #include "mesh/assets.h"
 #include "mesh/load.h"
@@ -145,7 +146,7 @@ TEST(BakeMapsAround, DeterministicForAnyThreadCount) {
     s.thickness.rays = 4;
     s.nthreads = 1;
     const BakeResult a = bake_from_high(low, nullptr, high, s);
-    // 2 threads, and 5 (more threads than cores: tiles then change hands in other orders).
+    // 2 threads, and 5 (oneTBB caps a request at the cores it has: on a 2-core machine, 2 again).
     for (const int threads : {2, 5}) {
         s.nthreads = threads;
         const BakeResult b = bake_from_high(low, nullptr, high, s);
@@ -346,4 +347,23 @@ TEST(HitMapsMemory, TheEstimateBoundsABakeOfEveryMap) {
     // the terms are the fields the maps really hold, give or take transient buffers).
     EXPECT_LE(measured - measured0, 1.25 * (estimate - normal_only));
     EXPECT_GE(measured - measured0, 0.5 * (estimate - normal_only));
+}
+
+TEST(BakeMapsAround, IdsComeFromTheHighPolysNameTables) {
+    Mesh high = make_torus(8, 4, 1.0, 0.35);
+    high.materials.names = {"body", "eyes"};
+    high.materials.of_triangle.assign(high.triangles.size(), 0);
+    high.materials.of_triangle[3] = 1;
+    high.objects = TriangleNames::single("");  // a file without object names
+    const auto by_material = jobs::high_poly_ids(high, "dir/statue.obj", jobs::IdSource::Material);
+    EXPECT_EQ(by_material.names, (std::vector<std::string>{"body", "eyes"}));
+    EXPECT_EQ(by_material.of_triangle, high.materials.of_triangle);
+    EXPECT_TRUE(by_material.warnings.empty());
+    const auto by_object = jobs::high_poly_ids(high, "dir/statue.obj", jobs::IdSource::Object);
+    EXPECT_EQ(by_object.names, (std::vector<std::string>{"statue"}));  // one colour, named after the file
+    ASSERT_EQ(by_object.warnings.size(), 1u);
+    EXPECT_NE(by_object.warnings[0].find("no object names"), std::string::npos) << by_object.warnings[0];
+    const auto by_mesh = jobs::high_poly_ids(high, "dir/statue.obj", jobs::IdSource::Mesh);
+    EXPECT_EQ(by_mesh.names, (std::vector<std::string>{"statue"}));
+    EXPECT_TRUE(by_mesh.warnings.empty());
 }
