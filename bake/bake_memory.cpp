@@ -14,6 +14,9 @@ constexpr uint64_t kLowTriangleLayoutBytes = 512;         // prepared LowTri + t
 constexpr uint64_t kEmbreeTriangleBytes = 160;            // Embree's index copy + BVH nodes, measured upper bound
 constexpr uint64_t kEmbreeVertexBytes = 16;
 constexpr uint64_t kLoaderFactor = 2;                     // loading holds the parsed arrays and their sources
+// mesh/mean_curvature.cpp: per position a summed normal (24), mixed area and accumulator (16),
+// the cotangent method's vector (24) and the result (4); the result is kept for the bake.
+constexpr uint64_t kVertexCurvatureBytes = 24 + 16 + 24 + 4;
 }  // namespace
 
 uint64_t estimate_bake_memory(const BakeMemoryInputs& in) {
@@ -22,6 +25,7 @@ uint64_t estimate_bake_memory(const BakeMemoryInputs& in) {
     // and BakeFields' known/state bytes.
     uint64_t per_texel = (in.tangent ? 12 : 0) + (in.object ? 12 : 0) + (in.coverage ? 4 : 0) + (in.distance ? 4 : 0) + 3;
     if (in.record_texels) per_texel += 4 + 24 + 32;
+    per_texel += 4 * uint64_t(std::max(in.hit_map_floats, 0));
     // Padding (bake/padding.cpp): a ring-distance array (4 bytes) and a working copy of the
     // widest field plus a weight (4 x 4 bytes).
     per_texel += 4 + 16;
@@ -40,6 +44,8 @@ uint64_t estimate_bake_memory(const BakeMemoryInputs& in) {
     bytes = add_sat(bytes, mesh(in.high_vertices, in.high_triangles));
     bytes = add_sat(bytes, add_sat(mul_sat(uint64_t(std::max<int64_t>(in.high_triangles, 0)), kEmbreeTriangleBytes),
                                    mul_sat(uint64_t(std::max<int64_t>(in.high_vertices, 0)), kEmbreeVertexBytes)));
+    if (in.vertex_curvature)
+        bytes = add_sat(bytes, mul_sat(uint64_t(std::max<int64_t>(in.high_vertices, 0)), kVertexCurvatureBytes));
     if (in.height_width > 0) {
         // The source read (float + native copy), one float channel of it, and the resampled or
         // differentiated heights and slopes at the map size (bake/height_to_normal.cpp).

@@ -12,6 +12,11 @@ struct BakeMemoryInputs {
     int samples = 1;                ///< N (N x N per texel): per tile only, so barely counted
     /// Result fields filled (BakeSettings::want_*), and the record_texels arrays.
     bool tangent = true, object = true, coverage = false, distance = false, record_texels = false;
+    /// The maps around a hit (bake/ray_bake.h BakeResult): floats per texel of the fields
+    /// they fill (ao 1, bent-normal 3, thickness 1, curvature 1, position and world-position
+    /// 3 together, ids 1), and whether the high poly's per-vertex mean curvature is computed.
+    int hit_map_floats = 0;
+    bool vertex_curvature = false;
     int maps_written = 1;      ///< files written (they are built and encoded concurrently)
     int write_threads = 1;     ///< how many maps are built at once (min(maps, threads))
     int64_t low_vertices = 0, low_triangles = 0;

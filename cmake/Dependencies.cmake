@@ -22,6 +22,8 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 # Trap D: OIIO bundles fmt with exceptions off; every file includes <fmt/format.h> first.
 find_package(fmt CONFIG REQUIRED)
+# zlib: relief's PNG encoder deflates strips on several threads (core/png_write.h).
+find_package(ZLIB REQUIRED)
 # TinyGLTF 2.7 (libtinygltf-dev): only its header. Debian also ships it compiled as
 # libtinygltf.so (with stb_image and file access built in); relief compiles the
 # implementation itself in mesh/tinygltf_impl.cpp without image decoding and with its own
