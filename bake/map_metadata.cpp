@@ -1,5 +1,6 @@
 #include "bake/map_metadata.h"
 
+#include "core/name_table.h"
 #include "core/error.h"
 #include "core/version.h"
 #include "mesh/assets.h"
@@ -13,18 +14,6 @@
 namespace relief {
 namespace {
 
-template <class E, std::size_t N>
-std::optional<E> parse_in(const std::array<std::pair<E, std::string_view>, N>& table, std::string_view s) {
-    for (const auto& [v, name] : table)
-        if (name == s) return v;
-    return std::nullopt;
-}
-template <class E, std::size_t N>
-std::string_view name_in(const std::array<std::pair<E, std::string_view>, N>& table, E v) {
-    for (const auto& [e, name] : table)
-        if (e == v) return name;
-    return "?";
-}
 
 constexpr std::array<std::pair<TangentFrame, std::string_view>, 2> kFrames{
     {{TangentFrame::MikkTSpace, "mikktspace"}, {TangentFrame::NormalOnly, "normal-only"}}};

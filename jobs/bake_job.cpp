@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "jobs/bake_ids.h"
 #include "jobs/cache.h"
+#include "jobs/padding_option.h"
 #include "jobs/report_format.h"
 #include "jobs/subdivide_step.h"
 #include "mesh/assets.h"
@@ -206,19 +207,7 @@ OptionTable<BakeJob> make_bake_options() {
     add(optional_number_option<J>("max-distance", &J::max_distance, 0.0, std::numeric_limits<double>::max(),
                                   "Ray reach behind the low-poly surface (and in front of it unless --extrusion), "
                                   "world units (default: auto)"));
-    {
-        Option<J> o;
-        o.name = "padding";
-        o.type = OptionType::String;
-        o.help = "Padding in texels around islands, or 'inf'";
-        o.set = [](J& j, const std::string& v) {
-            j.padding = (v == "inf" || v == "infinite")
-                            ? kInfinitePadding
-                            : static_cast<int>(parse_integer_value("padding", v, 0, 1 << 20));
-        };
-        o.get = [](const J& j) { return j.padding == kInfinitePadding ? std::string("inf") : std::to_string(j.padding); };
-        add(std::move(o));
-    }
+    add(padding_option<J>(&J::padding, "Padding in texels around islands, or 'inf'"));
     add(choice_option<J>("padding-method", &J::padding_method, all_padding_methods(), parse_padding_method,
                          [](PaddingMethod v) { return to_string(v); }, "Padding algorithm"));
     add(flag_option<J>("alpha", &J::alpha, "Add a coverage channel (alpha) to rgb normal maps"));

@@ -7,6 +7,7 @@
 #include "bake/normal_encoding.h"
 #include "bake/normal_image.h"
 #include "bake/ray_bake.h"
+#include "core/name_table.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image_metadata.h"
@@ -14,6 +15,7 @@
 #include "core/parallel.h"
 #include "core/version.h"
 #include "jobs/cache.h"
+#include "jobs/padding_option.h"
 #include "jobs/job_key.h"
 #include "jobs/manifest.h"
 #include "jobs/report_format.h"
@@ -36,18 +38,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-template <class E, std::size_t N>
-std::optional<E> parse_in(const std::array<std::pair<E, std::string_view>, N>& table, std::string_view s) {
-    for (const auto& [v, name] : table)
-        if (name == s) return v;
-    return std::nullopt;
-}
-template <class E, std::size_t N>
-std::string_view name_in(const std::array<std::pair<E, std::string_view>, N>& table, E v) {
-    for (const auto& [e, name] : table)
-        if (e == v) return name;
-    return "?";
-}
 
 constexpr std::array<std::pair<MapKind, std::string_view>, 6> kKinds{{{MapKind::Auto, "auto"},
                                                                        {MapKind::Normal, "normal"},
@@ -243,19 +233,7 @@ OptionTable<ConvertJob> make_convert_options() {
     add(choice_option<J>("low-normals", &J::low_normals, all_normal_interpolations(), parse_normal_interpolation,
                          [](NormalInterpolation v) { return to_string(v); },
                          "--mesh: the low poly's normal interpolation (the normal-only frame)"));
-    {
-        Option<J> o;
-        o.name = "padding";
-        o.type = OptionType::String;
-        o.help = "--mesh: texels filled around the UV islands, or 'inf'";
-        o.set = [](J& j, const std::string& v) {
-            j.padding = (v == "inf" || v == "infinite")
-                            ? kInfinitePadding
-                            : static_cast<int>(parse_integer_value("padding", v, 0, 1 << 20));
-        };
-        o.get = [](const J& j) { return j.padding == kInfinitePadding ? std::string("inf") : std::to_string(j.padding); };
-        add(std::move(o));
-    }
+    add(padding_option<J>(&J::padding, "--mesh: texels filled around the UV islands, or 'inf'"));
     add(string_option<J>("colorconfig", &J::colorconfig,
                          "Colour maps: OCIO config (default: $OCIO, else relief's built-in sRGB config)",
                          PathRole::Input));
