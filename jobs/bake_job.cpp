@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "jobs/bake_ids.h"
 #include "jobs/cache.h"
-#include "jobs/padding_option.h"
+#include "jobs/common_options.h"
 #include "jobs/report_format.h"
 #include "jobs/subdivide_step.h"
 #include "mesh/assets.h"
@@ -80,16 +80,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-std::string_view depth_name(PixelType t) {
-    switch (t) {
-        case PixelType::UInt8: return "8";
-        case PixelType::UInt16: return "16";
-        case PixelType::Half: return "half";
-        case PixelType::Float: return "float";
-    }
-    return "?";
-}
 
 // "D" world units or "P%" of the high poly's diagonal, positive and finite.
 BoundsLength parse_bounds_length(const std::string& option, const std::string& text) {
@@ -211,22 +201,7 @@ OptionTable<BakeJob> make_bake_options() {
     add(choice_option<J>("padding-method", &J::padding_method, all_padding_methods(), parse_padding_method,
                          [](PaddingMethod v) { return to_string(v); }, "Padding algorithm"));
     add(flag_option<J>("alpha", &J::alpha, "Add a coverage channel (alpha) to rgb normal maps"));
-    {
-        Option<J> o;
-        o.name = "depth";
-        o.type = OptionType::Choice;
-        o.allowed = {"8", "16", "half", "float"};
-        o.help = "Sample type (default: PNG/TIFF 16, EXR half)";
-        o.set = [](J& j, const std::string& v) {
-            if (v == "8") j.depth = PixelType::UInt8;
-            else if (v == "16") j.depth = PixelType::UInt16;
-            else if (v == "half") j.depth = PixelType::Half;
-            else if (v == "float") j.depth = PixelType::Float;
-            else throw Error(option_error_prefix("depth", v) + "expected 8, 16, half or float", ErrorKind::Usage);
-        };
-        o.get = [](const J& j) { return j.depth ? std::string(depth_name(*j.depth)) : std::string(); };
-        add(std::move(o));
-    }
+    add(depth_option<J>(&J::depth, "Sample type (default: PNG/TIFF 16, EXR half)"));
     add(flag_option<J>("dither", &J::dither, "Dither 8-bit output"));
     {
         Option<J> o;

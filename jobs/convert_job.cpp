@@ -15,7 +15,7 @@
 #include "core/parallel.h"
 #include "core/version.h"
 #include "jobs/cache.h"
-#include "jobs/padding_option.h"
+#include "jobs/common_options.h"
 #include "jobs/job_key.h"
 #include "jobs/manifest.h"
 #include "jobs/report_format.h"
@@ -62,16 +62,6 @@ std::string_view to_string(VarianceForm v) { return name_in(kVariances, v); }
 std::optional<VarianceForm> parse_variance_form(std::string_view s) { return parse_in(kVariances, s); }
 
 namespace {
-
-std::string_view depth_name(PixelType t) {
-    switch (t) {
-        case PixelType::UInt8: return "8";
-        case PixelType::UInt16: return "16";
-        case PixelType::Half: return "half";
-        case PixelType::Float: return "float";
-    }
-    return "?";
-}
 
 // An option held in a std::optional<E>: unset (the input's value) until given.
 template <class Job, class E, class Parse, class Name>
@@ -152,23 +142,8 @@ OptionTable<ConvertJob> make_convert_options() {
     add(choice_option<J>("filter", &J::filter, std::vector{ResampleFilter::Box, ResampleFilter::Lanczos},
                          parse_resample_filter, [](ResampleFilter v) { return to_string(v); },
                          "Resize and MIP filter: box (footprint mean) or lanczos (Lanczos-3)"));
-    {
-        Option<J> o;
-        o.name = "depth";
-        o.type = OptionType::Choice;
-        o.allowed = {"8", "16", "half", "float"};
-        o.help = "Sample type (default: the input's if the format holds it, else PNG/TIFF 16, EXR half); one "
-                 "the format cannot hold is an error";
-        o.set = [](J& j, const std::string& v) {
-            if (v == "8") j.depth = PixelType::UInt8;
-            else if (v == "16") j.depth = PixelType::UInt16;
-            else if (v == "half") j.depth = PixelType::Half;
-            else if (v == "float") j.depth = PixelType::Float;
-            else throw Error(option_error_prefix("depth", v) + "expected 8, 16, half or float", ErrorKind::Usage);
-        };
-        o.get = [](const J& j) { return j.depth ? std::string(depth_name(*j.depth)) : std::string(); };
-        add(std::move(o));
-    }
+    add(depth_option<J>(&J::depth, "Sample type (default: the input's if the format holds it, else PNG/TIFF 16, EXR half); one "
+                 "the format cannot hold is an error"));
     add(flag_option<J>("no-dither", &J::no_dither,
                        "Do not dither when reducing the depth (16 or float to 8, float or half to 16)"));
     add(flag_option<J>("mipmap", &J::mipmap,
