@@ -309,6 +309,9 @@ TEST(BakeMapsAround, BadOptionsAndMapsThatNeedAHighPoly) {
 // counts the parent's pages). The estimate with every hit map bounds the measured peak of
 // such a bake, and counts what the maps add.
 TEST(HitMapsMemory, TheEstimateBoundsABakeOfEveryMap) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine inflate the peak this test bounds";
+#endif
     const Dir d("maps-memory");
     const Mesh low = make_torus(32, 16, 1.0, 0.35), high = make_torus(256, 64, 1.0, 0.35);
     write_obj(d / "low.obj", low);

@@ -16,7 +16,20 @@ using namespace relief;
 using relief::tests::fork_relief;
 using relief::tests::ScratchDir;
 
+namespace {
+// AddressSanitizer's shadow memory and quarantine add to every run's resident set (measured:
+// +150 MiB at 1024^2, scripts/sanitize.sh), so peaks are compared in normal builds only.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+constexpr long kRefusalRssKb = 1L << 20;  // still far below the 16384^2 job's gigabytes
+#else
+constexpr bool kSanitized = false;
+constexpr long kRefusalRssKb = 256L * 1024;
+#endif
+}  // namespace
+
 TEST(MemoryEstimate, BakeAndShadeEstimatesBoundTheMeasuredPeak) {
+    if (kSanitized) GTEST_SKIP() << "AddressSanitizer inflates the peaks this test bounds";
     ScratchDir dir("relief-memest");
     const std::string h = dir.file("h.png"), n = dir.file("n.png"), p = dir.file("p.png");
     ASSERT_TRUE(relief::tests::in_child([&] {
@@ -65,7 +78,7 @@ TEST(MemoryEstimate, MaxMemoryRefusesBeforeAllocating) {
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find("needs about"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << r.err;
-    EXPECT_LT(r.maxrss_kb, 256 * 1024) << "allocated before refusing";
+    EXPECT_LT(r.maxrss_kb, kRefusalRssKb) << "allocated before refusing";
     r = fork_relief({"shade", "--normal-map", h, "-o", dir.file("p.png"), "--size", "16384", "--max-memory", "256M"});
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find("rendering 16384x16384 needs about"), std::string::npos) << r.err;
