@@ -7,6 +7,7 @@
 #include "bake/normal_encoding.h"
 #include "bake/normal_image.h"
 #include "bake/ray_bake.h"
+#include "bake/normal_map_curvature.h"
 #include "core/name_table.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -173,6 +174,12 @@ OptionTable<ConvertJob> make_convert_options() {
                          "--toksvig-exponent)"));
     add(number_option<J>("toksvig-exponent", &J::toksvig_exponent, 1e-3, 1e6,
                          "Specular exponent s of --variance toksvig: factor L / (L + s (1 - L))"));
+    add(flag_option<J>("curvature", &J::to_curvature,
+                       "Write the mean curvature of the relief the tangent-space map describes (one channel, 0.5 "
+                       "flat, brighter on bumps) instead of a normal map"));
+    add(number_option<J>("curvature-scale", &J::curvature_scale, 1e-3, 1e6,
+                         "--curvature: texels; a mean curvature of 1 / this (a bump of that radius) maps to 1, "
+                         "its negative to 0"));
     add(flag_option<J>("allow-lossy", &J::allow_lossy,
                        "Allow a lossy format (JPEG, WebP, ...) for a normal, height or data map"));
     add(flag_option<J>("assume-linear", &J::assume_linear,
@@ -240,6 +247,20 @@ void validate(const ConvertJob& o) {
                     "(docs/maps.md section 4)", ErrorKind::Usage);
     if (o.variance == VarianceForm::Toksvig && !o.store_variance)
         throw Error("--variance toksvig needs --store-variance", ErrorKind::Usage);
+    if (o.to_curvature) {
+        for (const auto& [given, name] : {std::pair{o.encoding.has_value(), "--encoding"},
+                                          {o.convention.has_value(), "--convention"},
+                                          {o.store_variance, "--store-variance"},
+                                          {o.mipmap, "--mipmap"}})
+            if (given)
+                throw Error(fmt::format("--curvature writes a one-channel curvature map; {} describes a normal map",
+                                        name), ErrorKind::Usage);
+        if (o.space == NormalSpace::Object)
+            throw Error("--curvature reads the relief of a tangent-space map; --space object has none",
+                        ErrorKind::Usage);
+    } else if (o.curvature_scale != 8.0) {
+        throw Error("--curvature-scale needs --curvature", ErrorKind::Usage);
+    }
 }
 
 std::vector<std::string> output_paths(const ConvertJob& job) { return {job.output}; }
@@ -437,6 +458,7 @@ std::vector<std::string> normal_map_options_given(const ConvertJob& o) {
     if (o.frame) v.push_back("--frame");
     if (!o.mesh.empty()) v.push_back("--mesh");
     if (o.store_variance) v.push_back("--store-variance");
+    if (o.to_curvature) v.push_back("--curvature");
     if (o.input_encoding) v.push_back("--input-encoding");
     if (o.input_convention) v.push_back("--input-convention");
     if (o.input_space) v.push_back("--input-space");
@@ -543,7 +565,11 @@ void plan_layouts(const ConvertJob& o, const ImageFileInfo& info, Plan& p) {
     // A two-channel X, Y map (rgb without Z) becomes rgb when --encoding says so.
     p.xy_to_rgb = !o.from_height && p.in.encoding == MapEncoding::Rgb && info.channels == 2 && o.encoding.has_value();
     p.unchanged_texels = p.same_frame && !p.resize && !p.mip && !o.store_variance && !o.from_height &&
-                         p.out.encoding == p.in.encoding && !p.xy_to_rgb;
+                         p.out.encoding == p.in.encoding && !p.xy_to_rgb && !o.to_curvature;
+    if (o.to_curvature && p.out.space != NormalSpace::Tangent)
+        throw Error(fmt::format("{}: is an object-space map; --curvature reads the relief of a tangent-space map "
+                                "(add --space tangent --mesh LOW to convert it first)", o.input),
+                    ErrorKind::Usage);
     if (!p.same_frame && o.mesh.empty())
         throw Error(fmt::format("{} -> {} needs the low poly (--mesh LOW): the tangent frames come from its UV "
                                 "layout", describe(p.in), describe(p.out)),
@@ -555,6 +581,7 @@ void plan_layouts(const ConvertJob& o, const ImageFileInfo& info, Plan& p) {
 // The output's channel count, from the plan (what the run below makes of the input's channels).
 int output_channels(const ConvertJob& o, const ImageFileInfo& info, const Plan& p, bool normal_kind) {
     if (!normal_kind || p.unchanged_texels) return info.channels;  // the channels as read
+    if (o.to_curvature) return 1;
     const bool exr = lower_ext(o.output) == ".exr";
     int n = p.out.encoding == MapEncoding::Cosine ? kCosineMapChannels
             : p.out.encoding == MapEncoding::Rgb  ? 3
@@ -800,6 +827,7 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
     if (normal_kind) {
         // ---- normal maps: decoded, carried, resized, MIP-mapped, encoded -------------------------
         Image vectors;  // at some stage: unit normals, or means of them (OpenGL green)
+        bool curvature_out = false;  // --curvature: levels holds the curvature map
         if (o.from_height) {
             HeightToNormalOptions h;
             h.filter = o.height_filter;
@@ -900,79 +928,96 @@ JobResult run(const ConvertJob& o, const JobContext& ctx) {
                 at = p.out;
             }
             const OddChannels odd = odd_of(at);
-            check_stop(ctx);
-            log.progress(0.5);
-            std::vector<Image> means;  // per level: the mean of the top level's unit normals
-            means.push_back(std::move(vectors));
-            std::vector<Image> alphas;
-            if (!alpha.empty()) alphas.push_back(std::move(alpha));
-            if (p.mip) {
-                for (Image& l : mip_levels(means.front(), o.filter, o.wrap, ctx.threads, odd))
-                    means.push_back(std::move(l));
-                if (!alphas.empty())
-                    for (Image& l : mip_levels(alphas.front(), o.filter, o.wrap, ctx.threads)) alphas.push_back(std::move(l));
-            }
-            check_stop(ctx);
-            const bool exr = lower_ext(o.output) == ".exr";
-            for (std::size_t k = 0; k < means.size(); ++k) {
-                Image lengths;
-                const Image unit = normalize_vectors(means[k], o.store_variance ? &lengths : nullptr, ctx.threads);
-                means[k] = Image();  // done with it
-                Image enc;
-                int64_t below = 0;
-                if (p.out.encoding == MapEncoding::Cosine) {
-                    enc = make_cosine_map(unit, &below, ctx.threads);
-                    enc.attributes.insert_or_assign(kMetaFrame, std::string(to_string(p.out.frame)));
-                } else {
-                    enc = encode_normal_image(unit, normal_encoding(p.out.encoding), p.out.space, p.out.green,
-                                              p.out.frame, !exr && !o.store_variance, &below, ctx.threads);
+            if (o.to_curvature) {
+                // The relief's mean curvature from the unit normals at the output's size
+                // (the decoded vectors are OpenGL green whatever the map's convention).
+                NormalMapCurvatureOptions co;
+                co.wrap = o.wrap;
+                co.nthreads = ctx.threads;
+                levels.push_back(curvature_map_from_normals(normalize_vectors(vectors, nullptr, ctx.threads),
+                                                            o.curvature_scale, co));
+                layout_text += fmt::format(" -> mean curvature (--curvature-scale {} texels)",
+                                           number_text(o.curvature_scale));
+                curvature_out = true;
+            } else {
+                check_stop(ctx);
+                log.progress(0.5);
+                std::vector<Image> means;  // per level: the mean of the top level's unit normals
+                means.push_back(std::move(vectors));
+                std::vector<Image> alphas;
+                if (!alpha.empty()) alphas.push_back(std::move(alpha));
+                if (p.mip) {
+                    for (Image& l : mip_levels(means.front(), o.filter, o.wrap, ctx.threads, odd))
+                        means.push_back(std::move(l));
+                    if (!alphas.empty())
+                        for (Image& l : mip_levels(alphas.front(), o.filter, o.wrap, ctx.threads)) alphas.push_back(std::move(l));
                 }
-                if (k == 0) clamped = below;
-                if (!alphas.empty()) enc = append_channels(enc, alphas[k]);
+                check_stop(ctx);
+                const bool exr = lower_ext(o.output) == ".exr";
+                for (std::size_t k = 0; k < means.size(); ++k) {
+                    Image lengths;
+                    const Image unit = normalize_vectors(means[k], o.store_variance ? &lengths : nullptr, ctx.threads);
+                    means[k] = Image();  // done with it
+                    Image enc;
+                    int64_t below = 0;
+                    if (p.out.encoding == MapEncoding::Cosine) {
+                        enc = make_cosine_map(unit, &below, ctx.threads);
+                        enc.attributes.insert_or_assign(kMetaFrame, std::string(to_string(p.out.frame)));
+                    } else {
+                        enc = encode_normal_image(unit, normal_encoding(p.out.encoding), p.out.space, p.out.green,
+                                                  p.out.frame, !exr && !o.store_variance, &below, ctx.threads);
+                    }
+                    if (k == 0) clamped = below;
+                    if (!alphas.empty()) enc = append_channels(enc, alphas[k]);
+                    if (o.store_variance) {
+                        for (float& v : lengths.pixels) v = variance_value(v, o);
+                        enc = append_channels(enc, lengths);
+                    }
+                    levels.push_back(std::move(enc));
+                }
+                if (clamped > 0)
+                    log.warning(fmt::format("{}: {} texels point below the surface (z < 0); a {} map holds the upper "
+                                            "hemisphere only and clamps them to the horizon",
+                                            o.input, group_digits(clamped), to_string(p.out.encoding)));
                 if (o.store_variance) {
-                    for (float& v : lengths.pixels) v = variance_value(v, o);
-                    enc = append_channels(enc, lengths);
+                    const int c = levels.front().channels - 1;
+                    levels.front().attributes["relief:variance"] = std::string(to_string(o.variance));
+                    levels.front().attributes["relief:variance-channel"] = std::to_string(c);
+                    if (o.variance == VarianceForm::Toksvig)
+                        levels.front().attributes["relief:toksvig-exponent"] = number_text(o.toksvig_exponent);
                 }
-                levels.push_back(std::move(enc));
-            }
-            if (clamped > 0)
-                log.warning(fmt::format("{}: {} texels point below the surface (z < 0); a {} map holds the upper "
-                                        "hemisphere only and clamps them to the horizon",
-                                        o.input, group_digits(clamped), to_string(p.out.encoding)));
-            if (o.store_variance) {
-                const int c = levels.front().channels - 1;
-                levels.front().attributes["relief:variance"] = std::string(to_string(o.variance));
-                levels.front().attributes["relief:variance-channel"] = std::to_string(c);
-                if (o.variance == VarianceForm::Toksvig)
-                    levels.front().attributes["relief:toksvig-exponent"] = number_text(o.toksvig_exponent);
             }
         }
-        // The output's description; with --store-variance, its channel's keys too. A
-        // two-channel X, Y map that keeps its texels keeps no description: relief has no
-        // encoding for it, and readers reconstruct Z as they did.
-        Image& top = levels.front();
-        std::map<std::string, std::string> keys;
-        for (const char* k : {"relief:variance", "relief:variance-channel", "relief:toksvig-exponent"})
-            if (top.attributes.count(k)) keys[k] = top.attributes[k];
-        top.attributes.clear();
-        const bool xy_kept = unchanged_texels && p.in.encoding == MapEncoding::Rgb && top.channels == 2;
-        if (xy_kept) {
-            log.info(fmt::format("relief convert: {} has two channels (X, Y) and no relief metadata; written as "
-                                 "it is, without a description", o.input));
-        } else if (p.out.encoding == MapEncoding::Cosine) {
-            top.attributes[kMetaKind] = kCosineMapKind;
-            top.attributes[kMetaLayout] = kCosineMapLayout;
-            top.attributes[kMetaFrame] = std::string(to_string(p.out.frame));
+        if (curvature_out) {
+            finish_metadata(levels.front(), raw, o, p, true, options_text, 1);
         } else {
-            NormalMapInfo ni;
-            ni.space = p.out.space;
-            ni.frame = p.out.frame;
-            ni.green = p.out.green;
-            ni.encoding = normal_encoding(p.out.encoding);
-            set_normal_map_info(top, ni);
+            // The output's description; with --store-variance, its channel's keys too. A
+            // two-channel X, Y map that keeps its texels keeps no description: relief has no
+            // encoding for it, and readers reconstruct Z as they did.
+            Image& top = levels.front();
+            std::map<std::string, std::string> keys;
+            for (const char* k : {"relief:variance", "relief:variance-channel", "relief:toksvig-exponent"})
+                if (top.attributes.count(k)) keys[k] = top.attributes[k];
+            top.attributes.clear();
+            const bool xy_kept = unchanged_texels && p.in.encoding == MapEncoding::Rgb && top.channels == 2;
+            if (xy_kept) {
+                log.info(fmt::format("relief convert: {} has two channels (X, Y) and no relief metadata; written as "
+                                     "it is, without a description", o.input));
+            } else if (p.out.encoding == MapEncoding::Cosine) {
+                top.attributes[kMetaKind] = kCosineMapKind;
+                top.attributes[kMetaLayout] = kCosineMapLayout;
+                top.attributes[kMetaFrame] = std::string(to_string(p.out.frame));
+            } else {
+                NormalMapInfo ni;
+                ni.space = p.out.space;
+                ni.frame = p.out.frame;
+                ni.green = p.out.green;
+                ni.encoding = normal_encoding(p.out.encoding);
+                set_normal_map_info(top, ni);
+            }
+            for (const auto& [k, v] : keys) top.attributes[k] = v;
+            finish_metadata(top, raw, o, p, true, options_text, int(levels.size()));
         }
-        for (const auto& [k, v] : keys) top.attributes[k] = v;
-        finish_metadata(top, raw, o, p, true, options_text, int(levels.size()));
     } else if (p.kind == MapKind::Color) {
         // ---- colour maps: OCIO, filtered in scene-linear, premultiplied -------------------------
         ColourOptions colour;

@@ -80,6 +80,10 @@ struct ConvertJob {
     bool store_variance = false;          ///< an extra channel with what each level's mean lost
     VarianceForm variance = VarianceForm::Length;
     double toksvig_exponent = 32.0;
+    /// Instead of a normal map: the mean curvature of the relief the (tangent-space) map
+    /// describes, one channel, 0.5 flat (bake/normal_map_curvature.h, docs/maps.md).
+    bool to_curvature = false;
+    double curvature_scale = 8.0;         ///< texels: |H| = 1 / this maps to 0 or 1
 
     // ---- frames through the low poly (--mesh) --------------------------------------------
     int samples = 1;

@@ -694,6 +694,64 @@ TEST(ConvertMetadata, HeightMapsResizeAsDataAndKeepTheirScale) {
     EXPECT_EQ(got.attribute(kMetaHeightScale), "");  // a height map's keys go with the kind
 }
 
+// ---- curvature from a normal map ---------------------------------------------------------------
+
+TEST(ConvertCurvature, AParaboloidsMapGivesItsMeanCurvatureInBothConventions) {
+    // h = -a (x^2 + y^2) / 2 texels about the centre: exact mean curvature
+    // a (2 + a^2 r^2) / (2 (1 + a^2 r^2)^1.5) (docs/maps.md), written by the test.
+    const Scratch dir;
+    const int n = 96;
+    const double a = 1.0 / 40.0, c = (n - 1) / 2.0, scale = 20.0;
+    Image normals(n, n, 3);
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const DVec3 nn = glm::normalize(DVec3(a * (x - c), a * (c - y), 1.0));  // +v up: rows run down
+            for (int k = 0; k < 3; ++k) normals.at(x, y, k) = float(nn[k]);
+        }
+    for (GreenConvention g : {GreenConvention::OpenGL, GreenConvention::DirectX}) {
+        Image enc = encode_normal_image(normals, NormalEncoding::Rgb, NormalSpace::Tangent, g,
+                                        TangentFrame::MikkTSpace, false);
+        ImageWriteOptions w;
+        w.pixel_type = PixelType::UInt16;
+        w.color_space = "Linear";
+        write_image(dir / "n.png", enc, w);
+        jobs::ConvertJob j = convert_job(dir / "n.png", dir / "k.exr");
+        j.to_curvature = true;
+        j.curvature_scale = scale;
+        j.depth = PixelType::Float;
+        convert(j);
+        const Image k = read_image(dir / "k.exr");
+        ASSERT_EQ(k.channels, 1);
+        EXPECT_EQ(k.attribute(kMetaKind), "curvature");
+        double worst = 0;
+        for (int y = 1; y < n - 1; ++y)
+            for (int x = 1; x < n - 1; ++x) {
+                const double r2 = (x - c) * (x - c) + (c - y) * (c - y);
+                const double h = a * (2 + a * a * r2) / (2 * std::pow(1 + a * a * r2, 1.5));
+                worst = std::max(worst, std::abs(k.at(x, y) - (0.5 + 0.5 * std::min(1.0, h * scale))));
+            }
+        // Measured 1.74e-4 in both conventions: the 16-bit store (1.5e-5 per component,
+        // through the central differences about 1.5e-5 in H, times scale / 2 = 10) plus the
+        // differences' own error (3e-4 relative, bake/normal_map_curvature.h's test); bound 3x.
+        EXPECT_LT(worst, 5e-4) << (g == GreenConvention::OpenGL ? "gl" : "dx");
+        std::printf("convert --curvature of a paraboloid (%s): max |encoded - exact| %.2e\n",
+                    g == GreenConvention::OpenGL ? "gl" : "dx", worst);
+    }
+    // Refusals before any pixel: a normal map's options, an object-space map.
+    jobs::ConvertJob bad = convert_job(dir / "n.png", dir / "x.png");
+    bad.to_curvature = true;
+    bad.encoding = jobs::MapEncoding::Polar;
+    EXPECT_NE(error_of([&] { convert(bad); }).find("--encoding describes a normal map"), std::string::npos);
+    write_normal_map(dir / "o.png", normals, PixelType::UInt16, NormalSpace::Object);
+    bad = convert_job(dir / "o.png", dir / "x.png");
+    bad.to_curvature = true;
+    EXPECT_NE(error_of([&] { convert(bad); }).find("is an object-space map; --curvature"), std::string::npos);
+    bad = convert_job(dir / "n.png", dir / "x.png");
+    bad.curvature_scale = 4;
+    EXPECT_NE(error_of([&] { convert(bad); }).find("--curvature-scale needs --curvature"), std::string::npos);
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
 // ---- colour maps ---------------------------------------------------------------------------------
 
 namespace {
