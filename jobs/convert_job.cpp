@@ -64,29 +64,6 @@ std::optional<VarianceForm> parse_variance_form(std::string_view s) { return par
 
 namespace {
 
-// An option held in a std::optional<E>: unset (the input's value) until given.
-template <class Job, class E, class Parse, class Name>
-Option<Job> optional_choice_option(std::string name, std::optional<E> Job::*field, std::vector<E> values, Parse parse,
-                                   Name name_of, std::string help) {
-    Option<Job> o;
-    o.name = name;
-    o.type = OptionType::Choice;
-    o.help = std::move(help);
-    for (E e : values) o.allowed.emplace_back(name_of(e));
-    const std::vector<std::string> allowed = o.allowed;
-    o.set = [name, field, parse, allowed](Job& job, const std::string& text) {
-        const std::optional<E> v = parse(text);
-        if (!v)
-            throw Error(option_error_prefix(name, text) + "unknown value (valid: " + join_words(allowed) + ")",
-                        ErrorKind::Usage);
-        job.*field = *v;
-    };
-    o.get = [field, name_of](const Job& job) {
-        return job.*field ? std::string(name_of(*(job.*field))) : std::string();
-    };
-    return o;
-}
-
 std::vector<MapEncoding> all_encodings() {
     return {MapEncoding::Rgb, MapEncoding::Polar, MapEncoding::Octahedral, MapEncoding::Cosine};
 }

@@ -137,6 +137,19 @@ Option<Job> choice_option(std::string name, E Job::*field, std::vector<E> values
     return o;
 }
 
+/// choice_option for a std::optional<E> field: unset (the job derives it) until given.
+template <class Job, class E, class Parse, class Name>
+Option<Job> optional_choice_option(std::string name, std::optional<E> Job::*field, std::vector<E> values, Parse parse,
+                                   Name name_of, std::string help) {
+    auto parse_some = [parse](std::string_view text) -> std::optional<std::optional<E>> {
+        if (const std::optional<E> v = parse(text)) return std::optional<E>(*v);
+        return std::nullopt;
+    };
+    auto name_some = [name_of](const std::optional<E>& v) { return v ? std::string(name_of(*v)) : std::string(); };
+    std::vector<std::optional<E>> some(values.begin(), values.end());
+    return choice_option<Job>(std::move(name), field, std::move(some), parse_some, name_some, std::move(help));
+}
+
 template <class Job>
 Option<Job> string_option(std::string name, std::string Job::*field, std::string help,
                           PathRole role = PathRole::None) {
