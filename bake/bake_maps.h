@@ -88,7 +88,7 @@ struct MapWriteOptions {
     double curvature_scale = 1.0;
     /// PNG: zlib level 0..9 (-1: OpenImageIO's default, 6) and libpng row filters ("png:filter"
     /// bit set, -1: libpng's adaptive choice). docs/bake.md has the measured trade-off.
-    int png_compression = 2;
+    int png_compression = 1;
     int png_filter = 32;
     /// Extra metadata per map (each map's own settings: AO rays and distance, ...).
     std::map<BakeMap, std::map<std::string, std::string>> map_attributes;

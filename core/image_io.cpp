@@ -1,6 +1,7 @@
 #include <fmt/format.h>  // before any OpenImageIO header (debian-deps.md, trap D)
 
 #include "core/image_io.h"
+#include "core/quantize.h"
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -82,33 +83,52 @@ float hash_unit(uint32_t x, uint32_t y, uint32_t c) {
     return static_cast<float>(h >> 8) * (1.0f / 16777216.0f);
 }
 
+// One sample quantized to T's range (a NaN or infinity to 0), dithered by its position.
+template <class T>
+inline T quantize_sample(float v, int x, int y, int c, bool dither, bool rectangular) {
+    constexpr float kMax = static_cast<float>(std::numeric_limits<T>::max());
+    if (!std::isfinite(v)) v = 0.0f;
+    v = std::clamp(v, 0.0f, 1.0f) * kMax;
+    if (dither) {
+        // Triangular PDF over (-1, 1) steps: removes banding without bias;
+        // rectangular over [-0.5, 0.5): keeps values that are on a step.
+        const float r = rectangular ? hash_unit(x, y, 2 * c) - 0.5f
+                                    : hash_unit(x, y, 2 * c) + hash_unit(x, y, 2 * c + 1) - 1.0f;
+        v += r;
+    }
+    return static_cast<T>(round_to_level(v, static_cast<int>(kMax)));
+}
+
 template <class T>
 std::vector<T> quantize(const Image& img, bool dither,
                         ImageWriteOptions::DitherNoise noise = ImageWriteOptions::DitherNoise::Triangular) {
     const bool rectangular = noise == ImageWriteOptions::DitherNoise::Rectangular;
-    constexpr float kMax = static_cast<float>(std::numeric_limits<T>::max());
     std::vector<T> out(img.pixels.size());
     parallel_for(0, img.height, 16, [&](int64_t y0, int64_t y1) {
-    for (int y = int(y0); y < int(y1); ++y) {
-        for (int x = 0; x < img.width; ++x) {
-            for (int c = 0; c < img.channels; ++c) {
-                const std::size_t i = img.index(x, y, c);
-                float v = img.pixels[i];
-                if (!std::isfinite(v)) v = 0.0f;
-                v = std::clamp(v, 0.0f, 1.0f) * kMax;
-                if (dither) {
-                    // Triangular PDF over (-1, 1) steps: removes banding without bias;
-                    // rectangular over [-0.5, 0.5): keeps values that are on a step.
-                    const float r = rectangular ? hash_unit(x, y, 2 * c) - 0.5f
-                                                : hash_unit(x, y, 2 * c) + hash_unit(x, y, 2 * c + 1) - 1.0f;
-                    v += r;
+        for (int y = int(y0); y < int(y1); ++y)
+            for (int x = 0; x < img.width; ++x)
+                for (int c = 0; c < img.channels; ++c) {
+                    const std::size_t i = img.index(x, y, c);
+                    out[i] = quantize_sample<T>(img.pixels[i], x, y, c, dither, rectangular);
                 }
-                out[i] = static_cast<T>(std::clamp(std::lround(v), 0L, static_cast<long>(kMax)));
-            }
-        }
-    }
     });
     return out;
+}
+
+// Row y of `img` quantized to 8 or 16 bits in PNG's layout (16-bit big-endian), the same
+// values as quantize() gives.
+void quantize_png_row(const Image& img, int y, int bits, bool dither, bool rectangular, uint8_t* row) {
+    const float* src = img.pixels.data() + img.index(0, y, 0);
+    for (int x = 0, i = 0; x < img.width; ++x)
+        for (int c = 0; c < img.channels; ++c, ++i) {
+            if (bits == 8) {
+                row[i] = quantize_sample<uint8_t>(src[i], x, y, c, dither, rectangular);
+            } else {
+                const uint16_t v = quantize_sample<uint16_t>(src[i], x, y, c, dither, rectangular);
+                row[2 * i] = uint8_t(v >> 8);
+                row[2 * i + 1] = uint8_t(v);
+            }
+        }
 }
 
 // TIFF and some other formats drop arbitrary attributes, so relief metadata also travels
@@ -581,16 +601,13 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
         PngEncoding enc;
         enc.compression = options.png_compression;
         enc.filter = options.png_filter;
-        if (type == PixelType::UInt8) {
-            const auto q = quantize<uint8_t>(image, options.dither, options.dither_noise);
-            write_png(target, image.width, image.height, image.channels, 8, q, text,
-                      options.color_space == "Linear", enc);
-        } else {
-            const auto q = quantize<uint16_t>(image, options.dither, options.dither_noise);
-            write_png(target, image.width, image.height, image.channels, 16,
-                      std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(q.data()), q.size() * 2), text,
-                      options.color_space == "Linear", enc);
-        }
+        const int bits = type == PixelType::UInt8 ? 8 : 16;
+        const bool rectangular = options.dither_noise == ImageWriteOptions::DitherNoise::Rectangular;
+        write_png(target, image.width, image.height, image.channels, bits,
+                  PngRowSource([&](int y, uint8_t* row) {
+                      quantize_png_row(image, y, bits, options.dither, rectangular, row);
+                  }),
+                  text, options.color_space == "Linear", enc);
         target.commit();
         return;
     }

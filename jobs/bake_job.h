@@ -83,7 +83,7 @@ struct BakeJob {
     CurvatureMethod curvature_method = CurvatureMethod::Divergence;
     IdSource ids = IdSource::Material;
     // PNG writing
-    int png_compression = 2;
+    int png_compression = 1;
     PngFilter png_filter = PngFilter::Up;
     // height-map path
     std::optional<double> scale;         ///< texels per stored 1.0; none: the map's metadata, else 1
