@@ -12,6 +12,7 @@
 // the whole process (the rest are the shared libraries' pages and C libraries' mallocs). Smaller allocations are untouched, and memory
 // still comes from malloc and goes back through free, so nothing else changes. Only the
 // executable has this (tests and benchmarks link the libraries without it).
+#include <cerrno>
 #include <cstdint>
 #include <cstdlib>
 #include <new>
@@ -28,20 +29,43 @@ namespace {
 constexpr std::size_t kLargeBytes = std::size_t(4) << 20;
 constexpr std::uintptr_t kHugePage = std::uintptr_t(2) << 20;
 
-void* allocate(std::size_t n) {
-    void* p = std::malloc(n ? n : 1);
-    if (!p) throw std::bad_alloc();
+void advise_huge(void* p, std::size_t n) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     if (n >= kLargeBytes) {
         const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(p) + kHugePage - 1) & ~(kHugePage - 1);
         const std::uintptr_t hi = (reinterpret_cast<std::uintptr_t>(p) + n) & ~(kHugePage - 1);
         if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // advisory: errors ignored
     }
+#else
+    (void)p, (void)n;
 #endif
+}
+
+void* allocate(std::size_t n) {
+    void* p = std::malloc(n ? n : 1);
+    if (!p) throw std::bad_alloc();
+    advise_huge(p, n);
     return p;
 }
 
 }  // namespace
+
+#if defined(__GLIBC__)
+// posix_memalign too, which the executable's definition replaces for every library: Embree
+// takes its BVH builder's arrays through _mm_malloc (the scene's nodes come from its own
+// mmap, already advised), OpenImageIO and oneTBB some buffers. glibc's implementation
+// behind it is __libc_memalign (exported since glibc 2.2.5); the result is freed with free()
+// as any posix_memalign block is.
+extern "C" void* __libc_memalign(std::size_t alignment, std::size_t n);
+extern "C" int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+    if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return EINVAL;
+    void* p = __libc_memalign(alignment, n);
+    if (!p) return ENOMEM;
+    advise_huge(p, n);
+    *out = p;
+    return 0;
+}
+#endif
 
 void* operator new(std::size_t n) { return allocate(n); }
 void* operator new[](std::size_t n) { return allocate(n); }
