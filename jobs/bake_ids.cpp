@@ -9,6 +9,12 @@ namespace relief::jobs {
 HighPolyIds high_poly_ids(const Mesh& high, const std::string& path, IdSource source) {
     HighPolyIds ids;
     const std::string stem = std::filesystem::path(path).stem().string();
+    // By mesh file: the merged high poly's file table (several --high files or a folder).
+    if (source == IdSource::Mesh && high.files.names.size() > 1) {
+        ids.names = high.files.names;
+        ids.of_triangle = high.files.of_triangle;
+        return ids;
+    }
     const TriangleNames* table = source == IdSource::Material ? &high.materials
                                  : source == IdSource::Object ? &high.objects
                                  : source == IdSource::Group  ? &high.groups

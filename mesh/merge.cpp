@@ -50,18 +50,21 @@ void append_mesh(Mesh& into, const Mesh& part) {
                            static_cast<uint32_t>(t[2] + base)});
     };
     // Names (with each mesh's defaults when it has none).
-    TriangleNames po = part.objects, pg = part.groups, pm = part.materials;
+    TriangleNames po = part.objects, pg = part.groups, pm = part.materials, pf = part.files;
     if (po.empty()) po = TriangleNames::single(mesh_stem(part.name));
+    if (pf.empty()) pf = TriangleNames::single(mesh_stem(part.name));
     if (pg.empty()) pg = TriangleNames::single("default");
     if (pm.empty()) pm = TriangleNames::single("");
     if (!first) {
         merge_names(into.objects, nt, po, pt);
         merge_names(into.groups, nt, pg, pt);
         merge_names(into.materials, nt, pm, pt);
+        merge_names(into.files, nt, pf, pt);
     } else {
         into.objects = po;
         into.groups = pg;
         into.materials = pm;
+        into.files = pf;
     }
     const std::size_t vbase = into.positions.size();
     into.positions.insert(into.positions.end(), part.positions.begin(), part.positions.end());
@@ -121,7 +124,11 @@ Mesh load_meshes(const std::vector<std::string>& paths, const MeshLoadOptions& o
     if (files.empty()) throw Error("no mesh files given", ErrorKind::Usage);
     MeshLoadReport local;
     MeshLoadReport& rep = report ? *report : local;
-    if (files.size() == 1) return load_mesh(files[0], options, &rep);
+    if (files.size() == 1) {
+        Mesh m = load_mesh(files[0], options, &rep);
+        m.files = TriangleNames::single(mesh_stem(files[0]));
+        return m;
+    }
     Mesh all;
     std::vector<std::string> formats;
     for (const std::string& f : files) {

@@ -12,7 +12,8 @@
 namespace relief {
 
 /// Appends `part` to `into`: positions, triangles (indices offset), UVs and normals; name
-/// tables merged by name (equal names become one entry); stored tangents kept only if both
+/// tables merged by name (equal names become one entry; `files` gets the part's file stem
+/// when it has none); stored tangents kept only if both
 /// have them, UVs only if both have them (a mesh without UVs makes the result UV-less).
 void append_mesh(Mesh& into, const Mesh& part);
 
@@ -25,7 +26,8 @@ std::vector<std::string> mesh_files_in_folder(const std::string& folder);
 std::vector<std::string> expand_mesh_paths(const std::vector<std::string>& paths);
 
 /// Loads every path (folders expanded) and merges them in order into one mesh named `name`
-/// (empty: the paths joined by " + "). One file gives exactly load_mesh's mesh. Each file
+/// (empty: the paths joined by " + "). One file gives load_mesh's mesh with `files` set to
+/// its stem. Each file
 /// is merged as soon as it is loaded, so peak memory is the result plus one file. The
 /// report sums the counts and concatenates the warnings; its format lists the formats.
 Mesh load_meshes(const std::vector<std::string>& paths, const MeshLoadOptions& options = {},

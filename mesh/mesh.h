@@ -53,6 +53,10 @@ struct Mesh {
     /// Names per triangle (see TriangleNames). Empty tables mean "not named" (meshes built
     /// in code); the loaders always fill all three.
     TriangleNames objects, groups, materials;
+    /// The mesh file each triangle came from (its stem: "statue" for dir/statue.obj), for
+    /// ID maps by file of a high poly merged from several (mesh/merge.h fills it; empty for
+    /// meshes built in code or loaded by load_mesh alone).
+    TriangleNames files;
 
     std::string name;  ///< file path or asset name, for messages
 

@@ -14,6 +14,7 @@
 #include "jobs/bake_job.h"
 #include "mesh/assets.h"
 #include "mesh/load.h"
+#include "mesh/merge.h"
 #include "tests/support/fork_relief.h"
 #include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
@@ -369,4 +370,47 @@ TEST(BakeMapsAround, IdsComeFromTheHighPolysNameTables) {
     const auto by_mesh = jobs::high_poly_ids(high, "dir/statue.obj", jobs::IdSource::Mesh);
     EXPECT_EQ(by_mesh.names, (std::vector<std::string>{"statue"}));
     EXPECT_TRUE(by_mesh.warnings.empty());
+}
+
+// --ids mesh over a high poly given as two files: one colour per file (the file's stem),
+// each where that file's surface is, listed in relief:ids; load_meshes labels the triangles.
+TEST(BakeMapsAround, IdsByMeshGiveEachHighPolyFileItsColour) {
+    const Dir& in = torus_files();
+    const Dir out("ids-mesh");
+    const Mesh torus = make_torus(128, 32, 1.0, 0.35);
+    Mesh left, right;  // the torus cut by the plane x = 0 (triangles by their centroid)
+    for (Mesh* m : {&left, &right}) m->positions = torus.positions;
+    for (std::size_t t = 0; t < torus.triangles.size(); ++t) {
+        const float cx = torus.position(t, 0).x + torus.position(t, 1).x + torus.position(t, 2).x;
+        (cx < 0 ? left : right).triangles.push_back(torus.triangles[t]);
+    }
+    write_ply(out / "left.ply", left);
+    write_ply(out / "right.ply", right);
+
+    const Mesh merged = load_meshes({out / "left.ply", out / "right.ply"});
+    const auto by_mesh = jobs::high_poly_ids(merged, "left.ply + right.ply", jobs::IdSource::Mesh);
+    ASSERT_EQ(by_mesh.names, (std::vector<std::string>{"left", "right"}));
+    ASSERT_EQ(by_mesh.of_triangle.size(), left.triangles.size() + right.triangles.size());
+    for (std::size_t t = 0; t < by_mesh.of_triangle.size(); ++t)
+        ASSERT_EQ(by_mesh.of_triangle[t], t < left.triangles.size() ? 0u : 1u) << t;
+
+    const auto [rc, text] = bake(in / "low.obj" + " --high " + out / "left.ply" + " --high " + out / "right.ply" +
+                                 " --size 64 --maps ids,world-position,mask --ids mesh -o " + out / "n.png");
+    ASSERT_EQ(rc, 0) << text;
+    const Image ids = read_image(out / "n_ids.png"), wp = read_image(out / "n_world-position.exr"),
+                mask = read_image(out / "n_mask.png");
+    const auto cl = id_color("left"), cr = id_color("right");
+    int seen_left = 0, seen_right = 0;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
+            if (mask.at(x, y) < 0.99f || std::abs(wp.at(x, y, 0)) < 0.05f) continue;  // away from the cut
+            const auto& c = wp.at(x, y, 0) < 0 ? cl : cr;
+            for (int k = 0; k < 3; ++k) ASSERT_NEAR(ids.at(x, y, k), c[k], 1e-4) << x << "," << y;
+            ++(wp.at(x, y, 0) < 0 ? seen_left : seen_right);
+        }
+    EXPECT_GT(seen_left, 500);
+    EXPECT_GT(seen_right, 500);
+    const std::string listing = ids.attribute("relief:ids");
+    EXPECT_NE(listing.find(std::string("left=") + id_color_hex("left").data()), std::string::npos) << listing;
+    EXPECT_NE(listing.find(std::string("right=") + id_color_hex("right").data()), std::string::npos) << listing;
 }
