@@ -61,9 +61,9 @@ Mesh subset_mesh(const Mesh& mesh, const std::vector<uint32_t>& triangles) {
     if (mesh.has_tangents())
         for (uint32_t t : triangles)
             for (int k = 0; k < 3; ++k) out.tangents.push_back(mesh.tangents[3 * std::size_t(t) + k]);
-    const TriangleNames* from[3] = {&mesh.objects, &mesh.groups, &mesh.materials};
-    TriangleNames* to[3] = {&out.objects, &out.groups, &out.materials};
-    for (int i = 0; i < 3; ++i) {
+    const TriangleNames* from[4] = {&mesh.objects, &mesh.groups, &mesh.materials, &mesh.files};
+    TriangleNames* to[4] = {&out.objects, &out.groups, &out.materials, &out.files};
+    for (int i = 0; i < 4; ++i) {
         to[i]->names = from[i]->names;
         if (!from[i]->of_triangle.empty())
             for (uint32_t t : triangles) to[i]->of_triangle.push_back(from[i]->of_triangle[t]);
@@ -86,7 +86,7 @@ void keep_triangles(Mesh& mesh, const std::vector<uint8_t>& keep) {
             if (mesh.has_normals()) mesh.normal_tris[kept] = mesh.normal_tris[t];
             if (mesh.has_tangents())
                 for (int k = 0; k < 3; ++k) mesh.tangents[3 * kept + k] = mesh.tangents[3 * t + k];
-            for (TriangleNames* names : {&mesh.objects, &mesh.groups, &mesh.materials})
+            for (TriangleNames* names : {&mesh.objects, &mesh.groups, &mesh.materials, &mesh.files})
                 if (!names->of_triangle.empty()) names->of_triangle[kept] = names->of_triangle[t];
         }
         ++kept;
@@ -95,7 +95,7 @@ void keep_triangles(Mesh& mesh, const std::vector<uint8_t>& keep) {
     if (mesh.has_uvs()) mesh.uv_tris.resize(kept);
     if (mesh.has_normals()) mesh.normal_tris.resize(kept);
     if (mesh.has_tangents()) mesh.tangents.resize(3 * kept);
-    for (TriangleNames* names : {&mesh.objects, &mesh.groups, &mesh.materials})
+    for (TriangleNames* names : {&mesh.objects, &mesh.groups, &mesh.materials, &mesh.files})
         if (!names->of_triangle.empty()) names->of_triangle.resize(kept);
 }
 
@@ -149,7 +149,7 @@ void check_mesh_invariants(const Mesh& mesh) {
     if (mesh.has_tangents() && mesh.tangents.size() != 3 * mesh.triangles.size())
         throw Error(n + ": stored tangents do not match the triangles (one per corner)", ErrorKind::Internal);
     const std::pair<const TriangleNames*, const char*> tables[] = {
-        {&mesh.objects, "object"}, {&mesh.groups, "group"}, {&mesh.materials, "material"}};
+        {&mesh.objects, "object"}, {&mesh.groups, "group"}, {&mesh.materials, "material"}, {&mesh.files, "file"}};
     for (const auto& [names, what] : tables) {
         if (!names->of_triangle.empty() && names->of_triangle.size() != mesh.triangles.size())
             throw Error(fmt::format("{}: the {} names do not match the triangles", n, what), ErrorKind::Internal);
