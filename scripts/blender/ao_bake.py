@@ -16,8 +16,11 @@
 #   reads both files in their own coordinates, so the OBJ is imported with forward Y,
 #   up Z (no conversion), and the script checks that the two meshes' world boxes agree.
 # * Shading normals. The 3.4 PLY importer drops the vertex normals (import_ply.py:
-#   "TODO import normals") and leaves the faces flat; the high poly is shaded smooth so
-#   the AO hemisphere is the interpolated normal's, as relief's is, not the facet's.
+#   "TODO import normals") and leaves the faces flat. The script reads the file's normals
+#   itself and sets them as custom normals on the smooth-shaded high poly, so the AO
+#   hemisphere is around the interpolated file normal, as relief's (--high-patch flat) is.
+#   (On the bumpy sphere this changes 0.00001 of the mean AO against Blender's own
+#   smooth normals; without normals in the file, Blender's are used.)
 # * The black bake. --factory-startup brings the default Cube, 2 units across, centred on
 #   the origin: it encloses the unit-radius demo assets, so every AO ray from the high poly
 #   meets its inner faces within a few tenths of a unit (the AO distance is 1.73) and the
@@ -29,12 +32,14 @@
 #   fraction unchanged and saving it to a 16-bit PNG applies no view transform (Filmic),
 #   look or sRGB curve; the script checks the saved file against the buffer.
 
+import math
 import struct
 import sys
 import time
 import zlib
 
 import bpy
+from mathutils import Vector
 
 
 def fail(message):
@@ -133,36 +138,54 @@ def first_file_vertices(path, count):
                         break
         return points
     if path.lower().endswith(".ply"):
-        with open(path, "rb") as f:
-            header = []
-            while True:
-                line = f.readline()
-                if not line:
-                    return None
-                header.append(line.decode("ascii", "replace").split())
-                if header[-1] == ["end_header"]:
-                    break
-            fmt = next((h[1] for h in header if h and h[0] == "format"), None)
-            props, in_vertex = [], False
-            for h in header:
-                if h and h[0] == "element":
-                    in_vertex = h[1] == "vertex"
-                elif h and h[0] == "property" and in_vertex:
-                    props.append((h[1], h[-1]))
-            if [p[1] for p in props[:3]] != ["x", "y", "z"] or \
-                    any(p[0] not in ("float", "float32") for p in props):
-                return None
-            if fmt == "binary_little_endian":
-                record = struct.Struct("<" + "f" * len(props))
-                for _ in range(count):
-                    points.append(record.unpack(f.read(record.size))[:3])
-            elif fmt == "ascii":
-                for _ in range(count):
-                    points.append(tuple(float(t) for t in f.readline().split()[:3]))
-            else:
-                return None
-        return points
+        return ply_vertex_properties(path, ("x", "y", "z"), count)
     return None
+
+
+def ply_vertex_properties(path, names, count=None):
+    """The named per-vertex float properties of a PLY (ascii or binary little-endian, every
+    vertex property a float), for the first `count` vertices or all, or None if the file
+    has another layout or lacks a property."""
+    with open(path, "rb") as f:
+        header = []
+        while True:
+            line = f.readline()
+            if not line:
+                return None
+            header.append(line.decode("ascii", "replace").split())
+            if header[-1] == ["end_header"]:
+                break
+        fmt = next((h[1] for h in header if h and h[0] == "format"), None)
+        props, in_vertex, vertices, first = [], False, 0, True
+        for h in header:
+            if h and h[0] == "element":
+                in_vertex = h[1] == "vertex"
+                if in_vertex:
+                    if not first:
+                        return None  # the vertices are not the first element
+                    vertices = int(h[2])
+                first = False
+            elif h and h[0] == "property" and in_vertex:
+                props.append((h[1], h[-1]))
+        if any(p[0] not in ("float", "float32") for p in props):
+            return None
+        index = [next((i for i, p in enumerate(props) if p[1] == n), None) for n in names]
+        if None in index:
+            return None
+        n = vertices if count is None else min(count, vertices)
+        if fmt == "binary_little_endian":
+            record = struct.Struct("<" + "f" * len(props))
+            data = f.read(record.size * n)
+            if len(data) != record.size * n:
+                return None
+            return [tuple(r[i] for i in index) for r in record.iter_unpack(data)]
+        if fmt == "ascii":
+            out = []
+            for _ in range(n):
+                values = f.readline().split()
+                out.append(tuple(float(values[i]) for i in index))
+            return out
+        return None
 
 
 def check_file_coordinates(obj, path):
@@ -260,9 +283,22 @@ def main():
     if not low.data.uv_layers:
         fail(f"{low_path}: the low poly has no UVs")
     high.data.polygons.foreach_set("use_smooth", [True] * len(high.data.polygons))
+    # The file's vertex normals, which relief interpolates (--high-patch flat), as Blender's
+    # custom normals: the importer keeps the file's vertex order (checked).
+    normals = ply_vertex_properties(high_path, ("nx", "ny", "nz"))
+    if normals is not None and len(normals) == len(high.data.vertices):
+        head = ply_vertex_properties(high_path, ("x", "y", "z"), 200)
+        if max((high.data.vertices[i].co - Vector(p)).length for i, p in enumerate(head)) > 1e-6:
+            fail(f"{high_path}: the importer reordered the vertices; cannot attach the normals")
+        high.data.use_auto_smooth = True
+        high.data.auto_smooth_angle = math.pi
+        high.data.normals_split_custom_set_from_vertices(normals)
+        normal_source = "the file's vertex normals"
+    else:
+        normal_source = "Blender's vertex normals (the file has none, or a layout not read here)"
     high.data.update()
     print(f"ao_bake.py: low {len(low.data.polygons)} faces, high {len(high.data.polygons)} "
-          f"faces (shaded smooth)")
+          f"faces, shaded smooth with {normal_source}")
 
     image = bpy.data.images.new("ao", width=size, height=size, alpha=False, float_buffer=True,
                                 is_data=True)
