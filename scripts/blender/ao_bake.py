@@ -320,8 +320,8 @@ def main():
     scene.cycles.samples = samples
     scene.cycles.use_adaptive_sampling = False
     # The AO pass needs no path beyond its first hit; with the default 12 bounces Cycles
-    # still traces each sample's diffuse bounce. Same bytes, about 20% less bake time
-    # (measured at 256^2, 64 samples: 8.3 vs 10.1 s and 7.2 vs 9.8 s).
+    # still traces each sample's diffuse bounce. Same bytes; less bake time at 256^2, 64
+    # samples (8.3 vs 10.1 s and 7.2 vs 9.8 s), within the load's noise at 2048^2.
     scene.cycles.max_bounces = 0
     scene.cycles.use_denoising = False
     scene.cycles.bake_type = "AO"
