@@ -9,8 +9,11 @@
 // asks for every allocation of 4 MiB or more (madvise(MADV_HUGEPAGE) on the whole 2 MiB
 // pages inside the block, before anything touches it). Measured on the bumpy-sphere bake
 // at 2048^2, one thread, 3 runs each: 53,300 -> 20,600 page faults, 2.70 -> 2.43 s CPU for
-// the whole process (the rest are the shared libraries' pages and C libraries' mallocs). Smaller allocations are untouched, and memory
-// still comes from malloc and goes back through free, so nothing else changes. Only the
+// the whole process (the rest are the shared libraries' pages and C libraries' mallocs).
+// posix_memalign is replaced the same way (below); on the 4M-triangle sculpt bake that took
+// the page faults from 36,200 to 23,800 and the BVH phase from 0.34-0.67 s to 0.21-0.28 s
+// (docs/bake.md, "Large high polys"). Smaller allocations are untouched, and memory still
+// comes from malloc and goes back through free, so nothing else changes. Only the
 // executable has this (tests and benchmarks link the libraries without it).
 #include <cerrno>
 #include <cstdint>
