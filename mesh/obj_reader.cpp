@@ -415,12 +415,11 @@ void ChunkParser::face(Cursor& c) {
     }
 }
 
-// Reserves the chunk's arrays from the kinds of line (vertex, texture, normal, face) in
-// 64 evenly spaced 1 KiB samples of its text (all of it when small), so the arrays are
-// written about once instead of regrown and copied; sections (all vertices, then all
-// faces) are estimated to about 1/64 of the chunk, and 1/8 is added. Only a hint: the
-// arrays still grow when it falls short.
-void reserve_by_sampling(Chunk& c) {
+// Estimates the chunk's element counts from the kinds of line (vertex, texture, normal,
+// face) in 64 evenly spaced 1 KiB samples of its text (all of it when small); sections
+// (all vertices, then all faces) are estimated to about 1/64 of the chunk, and 1/8 is
+// added. `tri` counts face lines (a quad is two triangles): an estimate, not a bound.
+Counts sample_counts(const Chunk& c) {
     constexpr std::size_t kSamples = 64, kSampleBytes = 1024;
     const std::size_t size = static_cast<std::size_t>(c.end - c.begin);
     const bool whole = size <= kSamples * kSampleBytes;
@@ -450,16 +449,31 @@ void reserve_by_sampling(Chunk& c) {
             p = nl ? nl + 1 : stop;
         }
     }
-    if (scanned == 0) return;
+    if (scanned == 0) return {};
     const double scale = whole ? 1.0 : 1.125 * double(size) / double(scanned);
     auto estimate = [&](int k) { return static_cast<std::size_t>(double(counts[k]) * scale) + (whole ? 0 : 64); };
-    c.v.reserve(estimate(0));
-    c.vt.reserve(estimate(1));
-    c.vn.reserve(estimate(2));
-    c.tv.reserve(estimate(3));
-    if (counts[1]) c.tvt.tris.reserve(estimate(3));
-    if (counts[2]) c.tvn.tris.reserve(estimate(3));
-    c.tri_lines.reserve(estimate(3));
+    return Counts{estimate(0), estimate(1), estimate(2), estimate(3)};
+}
+
+// Bytes of the mesh arrays for these counts: positions and normals 12 bytes each, texture
+// coordinates 8, per triangle 12 bytes of corner indices per kind present and 4 of line
+// number (a face line of one-digit corners turns 2 bytes of text into 12-40 bytes).
+uint64_t array_bytes(const Counts& n) {
+    const uint64_t per_tri = 3 * 4 * (1 + (n.vt ? 1 : 0) + (n.vn ? 1 : 0)) + 4;
+    return add_sat(add_sat(mul_sat(n.v + n.vn, 12), mul_sat(n.vt, 8)), mul_sat(n.tri, per_tri));
+}
+
+// Reserves the chunk's arrays by sample_counts, so they are written about once instead of
+// regrown and copied. Only a hint: the arrays still grow when it falls short.
+void reserve_by_sampling(Chunk& c) {
+    const Counts n = sample_counts(c);
+    c.v.reserve(n.v);
+    c.vt.reserve(n.vt);
+    c.vn.reserve(n.vn);
+    c.tv.reserve(n.tri);
+    if (n.vt) c.tvt.tris.reserve(n.tri);
+    if (n.vn) c.tvn.tris.reserve(n.tri);
+    c.tri_lines.reserve(n.tri);
 }
 
 // Words in [b, e): positions where a non-space follows a space (or the start). Branch-free,
@@ -879,6 +893,13 @@ Mesh parse_obj(std::string_view text, const std::string& name, const MeshLoadOpt
     std::vector<Chunk> chunks = cut_chunks(text.data(), text.size(), std::max<std::size_t>(1, chunk_bytes));
     Arrays a;
     if (chunks.size() == 1) {
+        // One piece (one thread, or a small file): the arrays grow as it is parsed, so the
+        // budget is checked against the sampled estimate first (the parallel path below
+        // counts exactly).
+        const Counts guess = sample_counts(chunks[0]);
+        check_memory_budget(array_bytes(guess), fmt::format("{}: reading about {} vertices and {} faces (estimated "
+                                                            "from samples of the file)",
+                                                            name, guess.v, guess.tri));
         ChunkParser(chunks[0]).run();
         Chunk& c = chunks[0];
         a.v = std::move(c.v.own);
@@ -901,11 +922,8 @@ Mesh parse_obj(std::string_view text, const std::string& name, const MeshLoadOpt
             total.vn += c.counted.vn;
             total.tri += c.counted.tri;
         }
-        // The arrays' bytes, known exactly now, against the memory budget before allocating:
-        // a face line of one-digit corners turns 2 bytes of text into 12-40 bytes of arrays.
-        const uint64_t per_tri = 3 * 4 * (1 + (total.vt ? 1 : 0) + (total.vn ? 1 : 0)) + 4;
-        check_memory_budget(add_sat(add_sat(mul_sat(total.v + total.vn, 12), mul_sat(total.vt, 8)),
-                                    mul_sat(total.tri, per_tri)),
+        // The arrays' bytes, known exactly now, against the memory budget before allocating.
+        check_memory_budget(array_bytes(total),
                             fmt::format("{}: reading {} vertices and {} triangles", name, total.v, total.tri));
         a.v.resize(total.v);
         a.vt.resize(total.vt);

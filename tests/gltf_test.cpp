@@ -621,4 +621,15 @@ TEST(MeshMemoryBudget, ObjArraysAndGltfAccessorsAreCheckedBeforeTheyAreAllocated
     EXPECT_NE(obj_msg.find("more than the budget of 1 MiB"), std::string::npos) << obj_msg;
     EXPECT_EQ(gltf_msg.rfind(dir / "big.glb" + ": accessor 0 (POSITION of mesh 'big' primitive 0) needs about 5 MiB of memory", 0), 0u)
         << gltf_msg;
+
+    // One piece (one thread): refused from the sampled estimate, before the arrays grow.
+    MeshLoadOptions one;
+    one.nthreads = 1;
+    EXPECT_EQ(load(dir / "many.obj", one).triangle_count(), 100000u);
+    set_memory_budget(1ull << 20);
+    const std::string one_msg = error_of([&] { load(dir / "many.obj", one); });
+    set_memory_budget(0);
+    EXPECT_EQ(one_msg.rfind(dir / "many.obj" + ": reading about ", 0), 0u) << one_msg;
+    EXPECT_NE(one_msg.find("estimated from samples of the file"), std::string::npos) << one_msg;
+    EXPECT_NE(one_msg.find("more than the budget of 1 MiB"), std::string::npos) << one_msg;
 }
