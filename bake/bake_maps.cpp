@@ -387,4 +387,29 @@ std::vector<std::string> write_bake_maps(const std::vector<BakeMap>& maps, const
     return written;
 }
 
+BakeFields fields_from(BakeResult& r, const BakeSettings& s) {
+    BakeFields f;
+    f.width = s.width;
+    f.height = s.height;
+    f.tangent = std::move(r.tangent);
+    f.object = std::move(r.object);
+    f.coverage = std::move(r.coverage);
+    f.distance = std::move(r.distance);
+    f.ao = std::move(r.ao);
+    f.bent = std::move(r.bent);
+    f.thickness = std::move(r.thickness);
+    f.curvature = std::move(r.curvature);
+    f.position = std::move(r.position);
+    f.ids = std::move(r.ids);
+    f.known.resize(r.texel_state.size());
+    f.state.resize(r.texel_state.size());
+    for (std::size_t i = 0; i < r.texel_state.size(); ++i) {
+        f.state[i] = static_cast<uint8_t>(r.texel_state[i]);
+        f.known[i] = r.texel_state[i] == TexelState::Baked;
+    }
+    f.tangent_info.frame = s.frame;
+    f.tangent_info.green = s.green;
+    return f;
+}
+
 }  // namespace relief

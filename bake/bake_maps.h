@@ -26,6 +26,7 @@
 //   ids             OUT_ids.EXT: rgb flat colours, one per name (bake/id_colors.h)
 #include "bake/map_metadata.h"
 #include "bake/padding.h"
+#include "bake/ray_bake.h"
 #include "core/image.h"
 #include "core/image_io.h"
 
@@ -74,6 +75,12 @@ struct BakeFields {
     Bounds3 high_bounds;                ///< the position map's box
     std::vector<std::string> id_names;  ///< the name of each ID in `ids`
 };
+
+/// The fields of a ray bake's result (its arrays moved out of `r`), with the texel states,
+/// the known mask and the tangent frame of `s`; the caller adds what the result does not
+/// hold (bounds, ID names, ...).
+BakeFields fields_from(BakeResult& r, const BakeSettings& s);
+
 
 struct MapWriteOptions {
     NormalSpace space = NormalSpace::Tangent;  ///< what the Normal map (-o) holds

@@ -36,26 +36,9 @@ DemoBake bake_demo_maps(const Mesh& low, const Mesh& high, int size, const std::
     BakeResult r = bake_from_high(low, nullptr, high, s);
     const BakeStats st = r.stats;
 
-    BakeFields f;
-    f.width = f.height = size;
-    f.tangent = std::move(r.tangent);
-    f.object = std::move(r.object);
-    f.ao = std::move(r.ao);
-    f.bent = std::move(r.bent);
-    f.thickness = std::move(r.thickness);
-    f.curvature = std::move(r.curvature);
-    f.position = std::move(r.position);
-    f.ids = std::move(r.ids);
+    BakeFields f = fields_from(r, s);
     f.high_bounds = high.bounds();
     f.id_names = {high.name.empty() ? std::string("high poly") : high.name};
-    f.known.resize(r.texel_state.size());
-    f.state.resize(r.texel_state.size());
-    for (std::size_t i = 0; i < f.known.size(); ++i) {
-        f.known[i] = r.texel_state[i] == TexelState::Baked;
-        f.state[i] = static_cast<uint8_t>(r.texel_state[i]);
-    }
-    f.tangent_info.frame = s.frame;
-    f.tangent_info.green = s.green;
     pad_fields(f, PaddingOptions{});
 
     MapWriteOptions w;
